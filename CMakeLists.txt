@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(pmcal VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Kinematic calibration of parallel mechanisms by vision")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PMCAL_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(PMCAL_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+# The build tree mirrors the install tree, so that `pmcal` finds its plugins
+# relative to its own location in both.
+set(PMCAL_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/pmcal/plugins")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(PMCAL_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${PMCAL_PLUGIN_SUBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(cmake/pmcalPlugin.cmake)
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+add_subdirectory(mechanisms)
+add_subdirectory(apps)
+
+if(PMCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PMCAL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and package config ------------------------------------------------
+include(CMakePackageConfigHelpers)
+set(PMCAL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/pmcal")
+install(EXPORT pmcalTargets NAMESPACE pmcal:: DESTINATION "${PMCAL_CMAKE_DIR}")
+configure_package_config_file(cmake/pmcalConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/pmcalConfig.cmake" INSTALL_DESTINATION "${PMCAL_CMAKE_DIR}"
+  PATH_VARS PMCAL_PLUGIN_SUBDIR)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/pmcalConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/pmcalConfig.cmake"
+              "${PROJECT_BINARY_DIR}/pmcalConfigVersion.cmake"
+              cmake/pmcalPlugin.cmake
+        DESTINATION "${PMCAL_CMAKE_DIR}")

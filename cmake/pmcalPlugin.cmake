@@ -1,0 +1,24 @@
+# pmcal_add_plugin(<kind> <name> SOURCES ... [OUTPUT_DIRECTORY dir] [NO_INSTALL])
+#
+# Builds a pmcal plugin: a MODULE library named pmcal_<kind>_<name>.so that the
+# loader finds by kind and name. <kind> is mechanism, observer or identifier.
+function(pmcal_add_plugin kind name)
+  cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIRECTORY;INSTALL_DESTINATION" "SOURCES" ${ARGN})
+  set(target pmcal_${kind}_${name})
+  add_library(${target} MODULE ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE pmcal::framework)
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  if(ARG_OUTPUT_DIRECTORY)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIRECTORY}")
+  elseif(DEFINED PMCAL_PLUGIN_OUTPUT_DIR)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${PMCAL_PLUGIN_OUTPUT_DIR}")
+  endif()
+  if(NOT ARG_NO_INSTALL)
+    if(ARG_INSTALL_DESTINATION)
+      install(TARGETS ${target} LIBRARY DESTINATION "${ARG_INSTALL_DESTINATION}")
+    elseif(DEFINED PMCAL_PLUGIN_SUBDIR)
+      install(TARGETS ${target} LIBRARY DESTINATION "${PMCAL_PLUGIN_SUBDIR}")
+    endif()
+  endif()
+endfunction()

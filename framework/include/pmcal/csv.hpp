@@ -1,0 +1,48 @@
+// Plain CSV with a header line: comma separated, no quoting, '#' comment lines
+// and blank lines skipped. Every error names the file, the line and the column.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pmcal {
+
+class CsvTable {
+ public:
+  /// Parses `text`; `source` names it in error messages.
+  static CsvTable parse(std::string_view text, std::string source);
+  static CsvTable read(const std::filesystem::path& file);
+
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& header() const { return header_; }
+  std::size_t rows() const { return cells_.size(); }
+  /// Line of the file that holds data row `row` (0-based row, 1-based line).
+  int line(std::size_t row) const { return lines_[row]; }
+
+  /// Index of column `name`; InputError naming the file and the expected columns if absent.
+  std::size_t column(std::string_view name) const;
+  /// Indices of `names`, in that order.
+  std::vector<std::size_t> columns(const std::vector<std::string>& names) const;
+  /// Cell as a finite double; InputError naming file, row, line and column otherwise.
+  double number(std::size_t row, std::size_t column) const;
+  /// The cells of `columns` in `row` as numbers.
+  Eigen::VectorXd numbers(std::size_t row, const std::vector<std::size_t>& columns) const;
+  /// "file: row R (line N)", for messages about a row.
+  std::string where(std::size_t row) const;
+
+ private:
+  std::string source_;
+  std::vector<std::string> header_;
+  std::vector<std::vector<std::string>> cells_;
+  std::vector<int> lines_;
+};
+
+/// Writes rows of numbers as CSV text with round-trip digits.
+std::string csv_line(const std::vector<std::string>& cells);
+std::string csv_line(const Eigen::VectorXd& values);
+
+}  // namespace pmcal

@@ -1,0 +1,250 @@
+// KernelModel<K>: turns a mechanism kernel, whose kinematics are written once as
+// templates on the scalar type, into a MechanismModel with exact derivatives
+// (ceres::Jet forward-mode automatic differentiation; no finite differences).
+//
+// A kernel is a struct of static members:
+//
+//   struct MyKernel {
+//     static constexpr int kActuators = n, kPoseDim = m, kParams = p, kRods = r;
+//     static std::string Name();
+//     static std::vector<std::string> PoseNames();          // m names
+//     static std::vector<ParameterInfo> Parameters();       // p parameters
+//     static PoseBox Workspace();                           // box of commanded poses
+//     // q = IKM(xi, X); returns 0, or the 1-based index of a leg that cannot reach X.
+//     template <typename T> static int Ikm(const T* xi, const T* X, T* q);
+//     // J = dq/dX, n x m row-major, written analytically (so that dJ/dxi is exact).
+//     template <typename T> static void Jacobian(const T* xi, const T* X, T* J);
+//     // For each rod: A (3) then B (3), in the base frame.
+//     template <typename T> static void RodEnds(const T* xi, const T* X, T* ends);
+//     // End-effector position p_BE (3) and rotation R_BE (3 x 3, column-major).
+//     template <typename T> static void EndEffector(const T* xi, const T* X, T* p, T* R);
+//     static int RodLeg(int rod);
+//     static double RodRadius(const double* xi, int rod);
+//     // Optional: stroke of each actuator (default: unlimited).
+//     static PoseBox JointLimits();
+//     // Optional: DKM (closed form, or a Newton of its own); nullptr on success,
+//     // otherwise why q has no assembly. Without it, a generic Newton is used.
+//     static const char* Dkm(const double* xi, const double* q, const double* seed, double* X);
+//   };
+//
+// Wrap it as `KernelModel<MyKernel>` and export it with PMCAL_MECHANISM_PLUGIN.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <ceres/jet.h>
+#include <Eigen/LU>
+
+#include "pmcal/error.hpp"
+#include "pmcal/mechanism.hpp"
+
+namespace pmcal {
+
+template <class K>
+concept MechanismKernel =
+    requires {
+      { K::kActuators } -> std::convertible_to<int>;
+      { K::kPoseDim } -> std::convertible_to<int>;
+      { K::kParams } -> std::convertible_to<int>;
+      { K::kRods } -> std::convertible_to<int>;
+      { K::Name() } -> std::convertible_to<std::string>;
+      { K::PoseNames() } -> std::convertible_to<std::vector<std::string>>;
+      { K::Parameters() } -> std::convertible_to<std::vector<ParameterInfo>>;
+      { K::Workspace() } -> std::convertible_to<PoseBox>;
+      { K::RodLeg(0) } -> std::convertible_to<int>;
+    } &&
+    requires(const double* in, double* out) {
+      { K::template Ikm<double>(in, in, out) } -> std::convertible_to<int>;
+      K::template Jacobian<double>(in, in, out);
+      K::template RodEnds<double>(in, in, out);
+      K::template EndEffector<double>(in, in, out, out);
+      { K::RodRadius(in, 0) } -> std::convertible_to<double>;
+    };
+
+namespace internal {
+/// Generic DKM: Newton on the pose coordinates with step halving; throws when it
+/// does not converge. Used when a kernel has no Dkm of its own.
+Eigen::VectorXd newton_dkm(const MechanismModel& model, const Eigen::VectorXd& xi,
+                           const Eigen::VectorXd& q, const Eigen::VectorXd& X_seed);
+/// Checks sizes and finiteness of a geometry, a pose or a joint vector.
+void check_vector(const MechanismModel& model, const Eigen::VectorXd& v, int expected,
+                  const char* what, const std::vector<std::string>* names);
+[[noreturn]] void throw_unreachable(const MechanismModel& model, const Eigen::VectorXd& X,
+                                    int leg);
+void check_joint_limits(const MechanismModel& model, const Eigen::VectorXd& q,
+                        const Eigen::VectorXd* X);
+[[noreturn]] void throw_no_assembly(const MechanismModel& model, const Eigen::VectorXd& q,
+                                    const char* why);
+}  // namespace internal
+
+template <MechanismKernel K>
+class KernelModel final : public MechanismModel {
+ public:
+  static constexpr int n = K::kActuators, m = K::kPoseDim, p = K::kParams, r = K::kRods;
+
+  KernelModel()
+      : name_(K::Name()), pose_names_(K::PoseNames()), info_(K::Parameters()),
+        box_(K::Workspace()) {
+    if (static_cast<int>(pose_names_.size()) != m || static_cast<int>(info_.size()) != p)
+      throw Error(fmt::format("mechanism kernel '{}' declares {} pose names and {} parameters, "
+                              "but kPoseDim = {} and kParams = {}",
+                              name_, pose_names_.size(), info_.size(), m, p));
+  }
+
+  const std::string& name() const override { return name_; }
+  int num_actuators() const override { return n; }
+  int pose_dim() const override { return m; }
+  const std::vector<std::string>& pose_names() const override { return pose_names_; }
+  const std::vector<ParameterInfo>& parameter_info() const override { return info_; }
+  PoseBox workspace_box() const override { return box_; }
+  PoseBox joint_limits() const override {
+    if constexpr (requires { K::JointLimits(); }) {
+      return K::JointLimits();
+    } else {
+      constexpr double inf = std::numeric_limits<double>::infinity();
+      return {Eigen::VectorXd::Constant(n, -inf), Eigen::VectorXd::Constant(n, inf)};
+    }
+  }
+
+  Eigen::VectorXd ikm(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                      Eigen::MatrixXd* dq_dxi = nullptr) const override {
+    check_xi_X(xi, X);
+    Eigen::VectorXd q(n);
+    if (const int leg = K::Ikm(xi.data(), X.data(), q.data()))
+      internal::throw_unreachable(*this, X, leg);
+    internal::check_joint_limits(*this, q, &X);
+    if (dq_dxi) {
+      using Jet = ceres::Jet<double, p>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, m> X_j = constant_jets<Jet, m>(X);
+      std::array<Jet, n> q_j;
+      K::Ikm(xi_j.data(), X_j.data(), q_j.data());
+      dq_dxi->resize(n, p);
+      for (int i = 0; i < n; ++i) dq_dxi->row(i) = q_j[i].v.transpose();
+    }
+    return q;
+  }
+
+  Eigen::VectorXd dkm(const Eigen::VectorXd& xi, const Eigen::VectorXd& q,
+                      const Eigen::VectorXd* X_seed = nullptr,
+                      Eigen::MatrixXd* dX_dxi = nullptr) const override {
+    internal::check_vector(*this, xi, p, "geometry", nullptr);
+    internal::check_vector(*this, q, n, "joint vector", nullptr);
+    internal::check_joint_limits(*this, q, nullptr);
+    Eigen::VectorXd seed = X_seed ? *X_seed : Eigen::VectorXd((box_.lower + box_.upper) / 2);
+    if (X_seed) internal::check_vector(*this, seed, m, "DKM seed", &pose_names_);
+    Eigen::VectorXd X(m);
+    if constexpr (requires { K::Dkm(xi.data(), q.data(), seed.data(), X.data()); }) {
+      if (const char* why = K::Dkm(xi.data(), q.data(), seed.data(), X.data()))
+        internal::throw_no_assembly(*this, q, why);
+    } else {
+      X = internal::newton_dkm(*this, xi, q, seed);
+    }
+    if (dX_dxi) {
+      // Implicit function theorem on IKM(xi, X(xi)) = q:  dX/dxi = -J^-1 dq/dxi.
+      Eigen::MatrixXd dq_dxi;
+      ikm(xi, X, &dq_dxi);
+      *dX_dxi = -jacobian(xi, X).partialPivLu().solve(dq_dxi);
+    }
+    return X;
+  }
+
+  Eigen::MatrixXd jacobian(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                           Eigen::MatrixXd* dJ_dxi = nullptr,
+                           Eigen::MatrixXd* dJ_dX = nullptr) const override {
+    check_reachable(xi, X);
+    Eigen::Matrix<double, n, m, Eigen::RowMajor> J;
+    K::Jacobian(xi.data(), X.data(), J.data());
+    if (dJ_dxi || dJ_dX) {
+      using Jet = ceres::Jet<double, p + m>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, m> X_j = seed_jets<Jet, m>(X, p);
+      std::array<Jet, n * m> J_j;
+      K::Jacobian(xi_j.data(), X_j.data(), J_j.data());
+      if (dJ_dxi) dJ_dxi->resize(n * m, p);
+      if (dJ_dX) dJ_dX->resize(n * m, m);
+      for (int k = 0; k < n * m; ++k) {
+        if (dJ_dxi) dJ_dxi->row(k) = J_j[k].v.template head<p>().transpose();
+        if (dJ_dX) dJ_dX->row(k) = J_j[k].v.template tail<m>().transpose();
+      }
+    }
+    return J;
+  }
+
+  std::vector<Rod> legs(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                        std::vector<RodJacobians>* jacobians = nullptr) const override {
+    check_reachable(xi, X);
+    std::array<double, 6 * r> ends;
+    K::RodEnds(xi.data(), X.data(), ends.data());
+    std::vector<Rod> rods(r);
+    for (int k = 0; k < r; ++k) {
+      rods[k].leg = K::RodLeg(k);
+      rods[k].A = Eigen::Vector3d(&ends[6 * k]);
+      rods[k].B = Eigen::Vector3d(&ends[6 * k + 3]);
+      rods[k].radius = K::RodRadius(xi.data(), k);
+    }
+    if (jacobians) {
+      using Jet = ceres::Jet<double, p + m>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, m> X_j = seed_jets<Jet, m>(X, p);
+      std::array<Jet, 6 * r> ends_j;
+      K::RodEnds(xi_j.data(), X_j.data(), ends_j.data());
+      jacobians->assign(r, RodJacobians{Eigen::MatrixXd(6, p), Eigen::MatrixXd(6, m)});
+      for (int k = 0; k < r; ++k)
+        for (int row = 0; row < 6; ++row) {
+          const auto& v = ends_j[6 * k + row].v;
+          (*jacobians)[k].dAB_dxi.row(row) = v.template head<p>().transpose();
+          (*jacobians)[k].dAB_dX.row(row) = v.template tail<m>().transpose();
+        }
+    }
+    return rods;
+  }
+
+  Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi,
+                                 const Eigen::VectorXd& X) const override {
+    check_xi_X(xi, X);
+    Eigen::Vector3d p_BE;
+    Eigen::Matrix3d R_BE;
+    K::EndEffector(xi.data(), X.data(), p_BE.data(), R_BE.data());
+    Eigen::Isometry3d X_BE = Eigen::Isometry3d::Identity();
+    X_BE.linear() = R_BE;
+    X_BE.translation() = p_BE;
+    return X_BE;
+  }
+
+ private:
+  template <class Jet, int N>
+  static std::array<Jet, N> seed_jets(const Eigen::VectorXd& v, int first) {
+    std::array<Jet, N> out;
+    for (int i = 0; i < N; ++i) out[i] = Jet(v[i], first + i);
+    return out;
+  }
+  template <class Jet, int N>
+  static std::array<Jet, N> constant_jets(const Eigen::VectorXd& v) {
+    std::array<Jet, N> out;
+    for (int i = 0; i < N; ++i) out[i] = Jet(v[i]);
+    return out;
+  }
+  void check_xi_X(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const {
+    internal::check_vector(*this, xi, p, "geometry", nullptr);
+    internal::check_vector(*this, X, m, "pose", &pose_names_);
+  }
+  void check_reachable(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const {
+    check_xi_X(xi, X);
+    std::array<double, n> q;
+    if (const int leg = K::Ikm(xi.data(), X.data(), q.data()))
+      internal::throw_unreachable(*this, X, leg);
+  }
+
+  std::string name_;
+  std::vector<std::string> pose_names_;
+  std::vector<ParameterInfo> info_;
+  PoseBox box_;
+};
+
+}  // namespace pmcal

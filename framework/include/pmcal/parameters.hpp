@@ -1,0 +1,73 @@
+// Geometry parameters of a mechanism: named, with a nominal value, a unit and a
+// fixed/free flag, stored as one vector xi that the kinematics take.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pmcal {
+
+/// What a mechanism declares about one of its geometry parameters.
+struct ParameterInfo {
+  std::string name;
+  double nominal = 0.0;
+  std::string unit;         ///< "m", "rad", ...
+  std::string description;  ///< one line, for docs and YAML comments
+  bool fixed = false;       ///< not identified unless the user frees it
+};
+
+/// Values of a mechanism's parameters, in the mechanism's order.
+///
+/// Invariant: values().size() == info().size() == the fixed flags' count.
+class ParameterSet {
+ public:
+  ParameterSet() = default;
+  /// Nominal values and flags of `info`.
+  ParameterSet(std::string mechanism, std::vector<ParameterInfo> info);
+
+  const std::string& mechanism() const { return mechanism_; }
+  std::size_t size() const { return info_.size(); }
+  const std::vector<ParameterInfo>& info() const { return info_; }
+
+  const Eigen::VectorXd& values() const { return values_; }
+  Eigen::VectorXd& values() { return values_; }
+  double value(std::string_view name) const { return values_[index(name)]; }
+  void set(std::string_view name, double value);
+
+  bool fixed(std::size_t i) const { return fixed_[i]; }
+  void set_fixed(std::string_view name, bool fixed) { fixed_[index(name)] = fixed; }
+  /// Indices of the free parameters, in order.
+  std::vector<std::size_t> free_indices() const;
+
+  /// Index of `name`; throws InputError listing the valid names if unknown.
+  std::size_t index(std::string_view name) const;
+  std::optional<std::size_t> find(std::string_view name) const;
+
+  /// Overrides values and flags from a YAML document:
+  ///   mechanism: i4
+  ///   parameters: {H: 0.4, L: 1.001}   # a subset; others keep their value
+  ///   fixed: [r_pinion]                # optional; replaces the default flags
+  ///   free: [L]                        # optional; frees these
+  /// `source` names the document in error messages.
+  void update_from_yaml(std::string_view yaml_text, std::string_view source);
+  void load_yaml(const std::filesystem::path& file);
+
+  /// The YAML above with every parameter, unit comments, and round-trip digits.
+  std::string to_yaml() const;
+  /// Writes to_yaml() atomically (temporary file, then rename).
+  void save_yaml(const std::filesystem::path& file) const;
+
+ private:
+  std::string mechanism_;
+  std::vector<ParameterInfo> info_;
+  Eigen::VectorXd values_;
+  std::vector<bool> fixed_;
+};
+
+}  // namespace pmcal

@@ -1,0 +1,60 @@
+// The plugin boundary. A plugin is a shared library that exports exactly one
+// extern "C" function, `pmcal_plugin_entry`, returning a PluginInfo. The loader
+// checks the info before it calls anything else (see loader.hpp).
+#pragma once
+
+#include <cstdint>
+
+#include "pmcal/mechanism.hpp"
+
+namespace pmcal {
+
+/// Bumped on any change that breaks plugins built against an older pmcal.
+inline constexpr std::uint32_t kPluginAbiVersion = 1;
+/// Bumped on additive changes; a plugin needing a newer API than the host is refused.
+inline constexpr std::uint32_t kPluginApiVersion = 1;
+
+enum class PluginKind : std::uint32_t { kMechanism = 1, kObserver = 2, kIdentifier = 3 };
+const char* to_string(PluginKind kind);
+
+/// What a plugin tells the loader. `info_size` and `info_align` come first so
+/// that a host can check them before it reads any other field.
+struct PluginInfo {
+  std::uint32_t info_size;
+  std::uint32_t info_align;
+  std::uint32_t abi_version;
+  std::uint32_t api_version;  ///< the API version the plugin needs at least
+  PluginKind kind;
+  const char* name;
+  const char* version;
+  const char* description;
+  /// Builds the plugin's object: for kind kMechanism, a `new`ed MechanismModel.
+  /// May throw; the loader reports it.
+  void* (*create)();
+};
+
+}  // namespace pmcal
+
+#define PMCAL_PLUGIN_ENTRY_SYMBOL "pmcal_plugin_entry"
+
+#if defined(_WIN32)
+#define PMCAL_PLUGIN_EXPORT extern "C" __declspec(dllexport)
+#else
+#define PMCAL_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+#endif
+
+/// Exports a mechanism plugin whose object is `new ModelType()`.
+#define PMCAL_MECHANISM_PLUGIN(ModelType, NAME, VERSION, DESCRIPTION)                          \
+  PMCAL_PLUGIN_EXPORT const ::pmcal::PluginInfo* pmcal_plugin_entry() {                        \
+    static const ::pmcal::PluginInfo info{                                                    \
+        sizeof(::pmcal::PluginInfo),                                                          \
+        alignof(::pmcal::PluginInfo),                                                         \
+        ::pmcal::kPluginAbiVersion,                                                           \
+        ::pmcal::kPluginApiVersion,                                                           \
+        ::pmcal::PluginKind::kMechanism,                                                      \
+        NAME,                                                                                 \
+        VERSION,                                                                              \
+        DESCRIPTION,                                                                          \
+        []() -> void* { return static_cast<::pmcal::MechanismModel*>(new ModelType()); }};    \
+    return &info;                                                                             \
+  }

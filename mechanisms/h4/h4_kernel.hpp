@@ -1,0 +1,144 @@
+// H4 with four parallel linear actuators (Pierrot and Company 1999; the version
+// calibrated by Renaud et al. 2003). Derivation: docs/mechanisms/h4.md.
+//
+// Base frame R_B: z_B along the (vertical) actuators, up. Actuator i carries the
+// joint A_i = (a_ix, a_iy, q_i + q0_i). The travelling plate is two side parts
+// that only translate, joined by a central bar of length 2d through two revolute
+// joints of axis z_B at C_1 = E + Rz(theta) (-d, 0, 0) and C_2 = E + Rz(theta) (d, 0, 0);
+// legs 1, 2 end on side part 1 at B_1,2 = C_1 -+ (0, s, 0), legs 3, 4 on side part 2 at
+// B_3,4 = C_2 -+ (0, s, 0). Each leg is a parallelogram of length L_i below its actuator.
+// Pose X = (x, y, z, theta): the centre E of the central bar and its angle.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "pmcal/kernel_model.hpp"
+
+namespace pmcal::h4 {
+
+struct H4Kernel {
+  static constexpr int kActuators = 4;
+  static constexpr int kPoseDim = 4;
+  static constexpr int kParams = 20;
+  static constexpr int kRods = 8;
+  // xi layout: a_i (x, y) at 2 i, q0_i at 8 + i, L_i at 12 + i, then d, s, radius, spacing.
+  static constexpr int kA = 0, kQ0 = 8, kL = 12, kD = 16, kS = 17, kRadius = 18, kSpacing = 19;
+
+  static std::string Name() { return "h4"; }
+  static std::vector<std::string> PoseNames() { return {"x", "y", "z", "theta"}; }
+
+  /// Actuators at the corners of a 0.8 m x 0.6 m rectangle; a1_x, a1_y, a2_x and q0_1
+  /// are fixed by default: they place the base frame (origin and x axis), which no
+  /// measurement of the mechanism can do.
+  static std::vector<ParameterInfo> Parameters() {
+    std::vector<ParameterInfo> info;
+    const double a[4][2] = {{-0.4, -0.3}, {-0.4, 0.3}, {0.4, -0.3}, {0.4, 0.3}};
+    for (int i = 0; i < 4; ++i)
+      for (int k = 0; k < 2; ++k) {
+        const bool gauge = (i == 0) || (i == 1 && k == 0);
+        info.push_back({fmt::format("a{}_{}", i + 1, k == 0 ? 'x' : 'y'), a[i][k], "m",
+                        fmt::format("{} of actuator axis {}", k == 0 ? "x" : "y", i + 1), gauge});
+      }
+    for (int i = 0; i < 4; ++i)
+      info.push_back({fmt::format("q0_{}", i + 1), 0.0, "m",
+                      fmt::format("encoder offset of actuator {}", i + 1), i == 0});
+    for (int i = 0; i < 4; ++i)
+      info.push_back({fmt::format("L{}", i + 1), 0.8, "m", fmt::format("length of leg {}", i + 1)});
+    info.push_back({"d", 0.10, "m", "half length of the central bar (between its revolute joints)"});
+    info.push_back({"s", 0.08, "m", "half spacing of the two joints of a side part, along y_B"});
+    info.push_back({"rod_radius", 0.008, "m", "radius of each parallelogram rod", true});
+    info.push_back({"rod_spacing", 0.08, "m", "distance between the two rods of a leg, along x_B", true});
+    return info;
+  }
+  static PoseBox Workspace() {
+    const double t = M_PI / 3;
+    return {Eigen::Vector4d(-0.15, -0.15, -0.75, -t), Eigen::Vector4d(0.15, 0.15, -0.45, t)};
+  }
+
+  /// B_i, the platform-side joint of leg i, in R_B.
+  template <typename T>
+  static void PlatformJoint(const T* xi, const T* X, int i, T* p_BBi) {
+    using std::cos;
+    using std::sin;
+    const T side = i < 2 ? T(-1) : T(1);  // C_1 for legs 1, 2; C_2 for legs 3, 4
+    const T sy = i % 2 == 0 ? T(-1) : T(1);
+    const T c = cos(X[3]), sn = sin(X[3]);
+    p_BBi[0] = X[0] + side * xi[kD] * c;
+    p_BBi[1] = X[1] + side * xi[kD] * sn + sy * xi[kS];
+    p_BBi[2] = X[2];
+  }
+
+  /// q_i + q0_i = B_iz + rho_i, rho_i = sqrt(L_i^2 - (B_ix - a_ix)^2 - (B_iy - a_iy)^2).
+  template <typename T>
+  static int Ikm(const T* xi, const T* X, T* q) {
+    using std::sqrt;
+    for (int i = 0; i < 4; ++i) {
+      T B[3];
+      PlatformJoint(xi, X, i, B);
+      const T dx = B[0] - xi[kA + 2 * i], dy = B[1] - xi[kA + 2 * i + 1];
+      const T r = xi[kL + i] * xi[kL + i] - dx * dx - dy * dy;
+      if (!(r > T(1e-12))) return i + 1;  // leg horizontal or too short: singular
+      q[i] = B[2] + sqrt(r) - xi[kQ0 + i];
+    }
+    return 0;
+  }
+
+  /// Row i: dq_i/dX = (u_i / u_iz) . dB_i/dX, u_i = A_i B_i / L_i (see h4.md).
+  template <typename T>
+  static void Jacobian(const T* xi, const T* X, T* J) {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    for (int i = 0; i < 4; ++i) {
+      T B[3];
+      PlatformJoint(xi, X, i, B);
+      const T dx = B[0] - xi[kA + 2 * i], dy = B[1] - xi[kA + 2 * i + 1];
+      const T rho = sqrt(xi[kL + i] * xi[kL + i] - dx * dx - dy * dy);  // = -L_i u_iz
+      const T side = i < 2 ? T(-1) : T(1);
+      const T dBx_dtheta = -side * xi[kD] * sin(X[3]);
+      const T dBy_dtheta = side * xi[kD] * cos(X[3]);
+      T* row = J + 4 * i;
+      row[0] = -dx / rho;
+      row[1] = -dy / rho;
+      row[2] = T(1);
+      row[3] = row[0] * dBx_dtheta + row[1] * dBy_dtheta;
+    }
+  }
+
+  template <typename T>
+  static void RodEnds(const T* xi, const T* X, T* ends) {
+    T q[4];
+    Ikm(xi, X, q);
+    for (int rod = 0; rod < kRods; ++rod) {
+      const int i = RodLeg(rod);
+      const T dx = (rod % 2 == 0 ? T(-0.5) : T(0.5)) * xi[kSpacing];
+      T* e = ends + 6 * rod;
+      e[0] = xi[kA + 2 * i] + dx;
+      e[1] = xi[kA + 2 * i + 1];
+      e[2] = q[i] + xi[kQ0 + i];
+      PlatformJoint(xi, X, i, e + 3);
+      e[3] += dx;
+    }
+  }
+
+  template <typename T>
+  static void EndEffector(const T*, const T* X, T* p_BE, T* R_BE) {
+    using std::cos;
+    using std::sin;
+    for (int k = 0; k < 3; ++k) p_BE[k] = X[k];
+    const T c = cos(X[3]), s = sin(X[3]);
+    const T R[9] = {c, s, T(0), -s, c, T(0), T(0), T(0), T(1)};  // column-major Rz(theta)
+    for (int k = 0; k < 9; ++k) R_BE[k] = R[k];
+  }
+
+  static int RodLeg(int rod) { return rod / 2; }
+  static double RodRadius(const double* xi, int) { return xi[kRadius]; }
+};
+
+using H4Model = KernelModel<H4Kernel>;
+
+}  // namespace pmcal::h4

@@ -1,0 +1,151 @@
+// The I4 (Krut et al. 2003) as modelled in docs/mechanisms/i4.md, after
+// Renaud et al. 2004, section II, with the errata of design/i4-model.md.
+//
+// Base frame R_B: x_B along the actuators, z_B up, origin centred between the two
+// actuator lines. Pose X = (X, Y, Z, T): the position of E and the plate-part
+// offset T (a length; the end-effector angle is T / r_pinion).
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "pmcal/kernel_model.hpp"
+
+namespace pmcal::i4 {
+
+struct I4Kernel {
+  static constexpr int kActuators = 4;
+  static constexpr int kPoseDim = 4;
+  static constexpr int kParams = 10;
+  static constexpr int kRods = 8;  // each leg is a parallelogram: two rods
+  enum Param { H, Q02, Q03, Q04, S, D, L, R_PINION, ROD_RADIUS, ROD_SPACING };
+
+  static std::string Name() { return "i4"; }
+  static std::vector<std::string> PoseNames() { return {"X", "Y", "Z", "T"}; }
+  static std::vector<ParameterInfo> Parameters() {
+    // Nominal values: the a priori set of Table I, split as in design/i4-model.md.
+    return {
+        {"H", 0.400, "m", "half distance between the two actuator lines"},
+        {"q02", 1.4232, "m", "encoder offset of actuator 2 (q01 = 0)"},
+        {"q03", 0.000, "m", "encoder offset of actuator 3"},
+        {"q04", 1.4208, "m", "encoder offset of actuator 4"},
+        {"S", 0.080, "m", "half x-spacing of the platform joints B_i"},
+        {"D", 0.0536, "m", "half y-spacing of the platform joints B_i"},
+        {"L", 1.001, "m", "leg (rod) length"},
+        {"r_pinion", 0.025, "m", "pinion radius: end-effector angle = T / r_pinion", true},
+        {"rod_radius", 0.008, "m", "radius of each parallelogram rod", true},
+        {"rod_spacing", 0.100, "m", "distance between the two rods of a leg, along x_B", true},
+    };
+  }
+  static PoseBox Workspace() {
+    // 500 x 400 x 400 mm and a full end-effector turn (T = +-pi r_pinion).
+    const double t = M_PI * 0.025;
+    PoseBox box{Eigen::Vector4d(0.50, -0.20, -0.80, -t), Eigen::Vector4d(1.00, 0.20, -0.40, t)};
+    return box;
+  }
+
+  // Joint centres on the platform (design/i4-model.md):
+  //   B_1 = (X - S + T, Y - D, Z)   B_2 = (X + S + T, Y - D, Z)
+  //   B_3 = (X - S - T, Y + D, Z)   B_4 = (X + S - T, Y + D, Z)
+  // and on the actuators A_i = (q_i + q0_i, -+H, 0).
+  template <typename T>
+  static int Ikm(const T* xi, const T* X, T* q) {
+    using std::sqrt;
+    const T& x = X[0];
+    const T& y = X[1];
+    const T& z = X[2];
+    const T& t = X[3];
+    const T r1 = xi[L] * xi[L] - (y + xi[H] - xi[D]) * (y + xi[H] - xi[D]) - z * z;
+    const T r3 = xi[L] * xi[L] - (y - xi[H] + xi[D]) * (y - xi[H] + xi[D]) - z * z;
+    // A vanishing radicand is the singularity u_x = 0: outside the workspace too.
+    if (!(r1 > T(kMinRadicand))) return 1;
+    if (!(r3 > T(kMinRadicand))) return 3;
+    const T rho1 = sqrt(r1), rho3 = sqrt(r3);
+    q[0] = x - xi[S] + t - rho1;
+    q[1] = x + xi[S] + t + rho1 - xi[Q02];
+    q[2] = x - xi[S] - t - rho3 - xi[Q03];
+    q[3] = x + xi[S] - t + rho3 - xi[Q04];
+    return 0;
+  }
+
+  /// Eq. (4): row i is (1, u_iy / u_ix, u_iz / u_ix, s_i), s = (+1, +1, -1, -1);
+  /// legs 2 and 4 mirror legs 1 and 3.
+  template <typename T>
+  static void Jacobian(const T* xi, const T* X, T* J) {
+    using std::sqrt;
+    const T& y = X[1];
+    const T& z = X[2];
+    const T u1y = y + xi[H] - xi[D], u3y = y - xi[H] + xi[D];  // A_i B_i, up to the factor 1/L
+    const T u1x = sqrt(xi[L] * xi[L] - u1y * u1y - z * z);
+    const T u3x = sqrt(xi[L] * xi[L] - u3y * u3y - z * z);
+    const T rows[4][4] = {{T(1), u1y / u1x, z / u1x, T(1)},
+                          {T(1), -u1y / u1x, -z / u1x, T(1)},
+                          {T(1), u3y / u3x, z / u3x, T(-1)},
+                          {T(1), -u3y / u3x, -z / u3x, T(-1)}};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) J[4 * i + j] = rows[i][j];
+  }
+
+  /// Two rods per leg, offset by +-rod_spacing/2 along x_B from the leg's A_i B_i.
+  template <typename T>
+  static void RodEnds(const T* xi, const T* X, T* ends) {
+    T q[4];
+    Ikm(xi, X, q);
+    const T q0[4] = {T(0), xi[Q02], xi[Q03], xi[Q04]};
+    const T sx[4] = {-xi[S] + X[3], xi[S] + X[3], -xi[S] - X[3], xi[S] - X[3]};
+    const T ay[4] = {-xi[H], -xi[H], xi[H], xi[H]};
+    const T by[4] = {X[1] - xi[D], X[1] - xi[D], X[1] + xi[D], X[1] + xi[D]};
+    for (int rod = 0; rod < kRods; ++rod) {
+      const int i = RodLeg(rod);
+      const T dx = (rod % 2 == 0 ? T(-0.5) : T(0.5)) * xi[ROD_SPACING];
+      T* e = ends + 6 * rod;
+      e[0] = q[i] + q0[i] + dx;  // A_i
+      e[1] = ay[i];
+      e[2] = T(0);
+      e[3] = X[0] + sx[i] + dx;  // B_i
+      e[4] = by[i];
+      e[5] = X[2];
+    }
+  }
+
+  template <typename T>
+  static void EndEffector(const T* xi, const T* X, T* p_BE, T* R_BE) {
+    using std::cos;
+    using std::sin;
+    const T theta = X[3] / xi[R_PINION];
+    p_BE[0] = X[0];
+    p_BE[1] = X[1];
+    p_BE[2] = X[2];
+    const T c = cos(theta), s = sin(theta);
+    const T R[9] = {c, s, T(0), -s, c, T(0), T(0), T(0), T(1)};  // column-major Rz(theta)
+    for (int k = 0; k < 9; ++k) R_BE[k] = R[k];
+  }
+
+  static int RodLeg(int rod) { return rod / 2; }
+  static double RodRadius(const double* xi, int) { return xi[ROD_RADIUS]; }
+
+  /// Eq. (5), with the Z line that inverts the IKM (design/i4-model.md).
+  static const char* Dkm(const double* xi, const double* q, const double*, double* X) {
+    const double hd = xi[H] - xi[D];
+    if (std::abs(hd) < 1e-12) return "H - D is zero: the model is degenerate";
+    const double rho1 = (q[1] - q[0] + xi[Q02] - 2 * xi[S]) / 2;
+    const double rho3 = (q[3] - q[2] + xi[Q04] - xi[Q03] - 2 * xi[S]) / 2;
+    if (!(rho1 > 0) || !(rho3 > 0))
+      return "the legs of a pair would cross (rho_1 or rho_3 not positive)";
+    X[0] = (q[0] + q[1] + q[2] + q[3] + xi[Q02] + xi[Q03] + xi[Q04]) / 4;
+    X[3] = (q[0] + q[1] + xi[Q02] - q[2] - xi[Q03] - q[3] - xi[Q04]) / 4;
+    X[1] = (rho3 * rho3 - rho1 * rho1) / (4 * hd);
+    const double rz = xi[L] * xi[L] - (X[1] + hd) * (X[1] + hd) - rho1 * rho1;
+    if (!(rz > 0)) return "the legs are too short to reach each other (negative Z radicand)";
+    X[2] = -std::sqrt(rz);
+    return nullptr;
+  }
+
+ private:
+  static constexpr double kMinRadicand = 1e-12;  // m^2: rho below 1 um is singular
+};
+
+using I4Model = KernelModel<I4Kernel>;
+
+}  // namespace pmcal::i4

@@ -1,0 +1,30 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(pmcal_test_main STATIC test_main.cpp)
+target_link_libraries(pmcal_test_main PUBLIC Catch2::Catch2)
+
+# pmcal_add_test(<name> SOURCES ... [LIBS ...]): one Catch2 executable whose test
+# cases ctest discovers one by one.
+function(pmcal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE pmcal_test_main pmcal::framework pmcal::plugins ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    PMCAL_TEST_PLUGIN_DIR="${PMCAL_PLUGIN_OUTPUT_DIR}"
+    PMCAL_TEST_BROKEN_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/broken_plugins"
+    PMCAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    PMCAL_TEST_PMCAL_EXE="$<TARGET_FILE:pmcal>")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+pmcal_add_test(test_kinematics SOURCES test_kinematics.cpp
+  LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
+pmcal_add_test(test_parameters SOURCES test_parameters.cpp)
+pmcal_add_test(test_plugins SOURCES test_plugins.cpp)
+pmcal_add_test(test_cli SOURCES test_cli.cpp)
+add_subdirectory(broken_plugins)
+add_dependencies(test_plugins broken_plugins)
+add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)

@@ -1,0 +1,243 @@
+// Kinematics of every built-in mechanism against independent truths: round trips,
+// central finite differences, known leg lengths, and a second DKM method.
+#include <random>
+
+#include <ceres/rotation.h>
+
+#include "gough_kernel.hpp"
+#include "h4_kernel.hpp"
+#include "i4_kernel.hpp"
+#include "pmcal/error.hpp"
+#include "pmcal_catch.hpp"
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using pmcal::MechanismModel;
+
+namespace {
+
+constexpr int kPoses = 100;
+
+std::vector<VectorXd> random_poses(const MechanismModel& model, std::uint64_t seed, int count) {
+  std::mt19937_64 rng(seed);
+  return pmcal::sample_workspace(model, model.nominal().values(), count, rng);
+}
+
+/// Central differences of f: R^k -> R^r at x, one column per coordinate.
+template <class F>
+MatrixXd central_difference(const F& f, const VectorXd& x, double h) {
+  const VectorXd f0 = f(x);
+  MatrixXd D(f0.size(), x.size());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    VectorXd plus = x, minus = x;
+    plus[j] += h;
+    minus[j] -= h;
+    D.col(j) = (f(plus) - f(minus)) / (2 * h);
+  }
+  return D;
+}
+
+VectorXd row_major(const MatrixXd& J) {
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> R = J;
+  return Eigen::Map<const VectorXd>(R.data(), R.size());
+}
+
+VectorXd rod_ends(const std::vector<pmcal::Rod>& rods) {
+  VectorXd v(6 * rods.size());
+  for (std::size_t k = 0; k < rods.size(); ++k) v.segment<6>(6 * k) << rods[k].A, rods[k].B;
+  return v;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("DKM and IKM invert each other on random workspace poses", "[kinematics]",
+                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+  const TestType model;
+  const VectorXd xi = model.nominal().values();
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> mm(0.0, 1e-3);
+  const auto poses = random_poses(model, 1, kPoses);
+  for (const VectorXd& X : poses) {
+    const VectorXd q = model.ikm(xi, X);
+    CHECK((model.dkm(xi, q) - X).template lpNorm<Eigen::Infinity>() < 1e-10);
+    // A joint vector that no IKM produced: perturb q by about 1 mm.
+    VectorXd q2 = q;
+    for (Eigen::Index i = 0; i < q2.size(); ++i) q2[i] += mm(rng);
+    const pmcal::PoseBox stroke = model.joint_limits();
+    if ((q2.array() < stroke.lower.array()).any() || (q2.array() > stroke.upper.array()).any()) continue;
+    CHECK((model.ikm(xi, model.dkm(xi, q2, &X)) - q2).template lpNorm<Eigen::Infinity>() < 1e-10);
+  }
+}
+
+TEMPLATE_TEST_CASE("The analytic Jacobian equals central differences of the IKM", "[kinematics]",
+                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+  const TestType model;
+  const VectorXd xi = model.nominal().values();
+  for (const VectorXd& X : random_poses(model, 2, kPoses)) {
+    const MatrixXd fd = central_difference([&](const VectorXd& x) { return model.ikm(xi, x); }, X, 1e-6);
+    CHECK((model.jacobian(xi, X) - fd).cwiseAbs().maxCoeff() < 1e-7);
+  }
+}
+
+TEMPLATE_TEST_CASE("Parameter derivatives equal central differences", "[kinematics][derivatives]",
+                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+  const TestType model;
+  const VectorXd xi = model.nominal().values();
+  const double h = 1e-6, tol = 2e-6;
+  for (const VectorXd& X : random_poses(model, 3, 20)) {
+    MatrixXd dq_dxi, dJ_dxi, dJ_dX, dX_dxi;
+    model.ikm(xi, X, &dq_dxi);
+    CHECK((dq_dxi - central_difference([&](const VectorXd& p) { return model.ikm(p, X); }, xi, h))
+              .cwiseAbs().maxCoeff() < tol);
+
+    model.jacobian(xi, X, &dJ_dxi, &dJ_dX);
+    CHECK((dJ_dxi - central_difference([&](const VectorXd& p) { return row_major(model.jacobian(p, X)); }, xi, h))
+              .cwiseAbs().maxCoeff() < tol);
+    CHECK((dJ_dX - central_difference([&](const VectorXd& x) { return row_major(model.jacobian(xi, x)); }, X, h))
+              .cwiseAbs().maxCoeff() < tol);
+
+    const VectorXd q = model.ikm(xi, X);
+    model.dkm(xi, q, &X, &dX_dxi);
+    CHECK((dX_dxi - central_difference([&](const VectorXd& p) { return model.dkm(p, q, &X); }, xi, h))
+              .cwiseAbs().maxCoeff() < tol);
+
+    std::vector<pmcal::RodJacobians> dRods;
+    model.legs(xi, X, &dRods);
+    const MatrixXd fd_xi = central_difference([&](const VectorXd& p) { return rod_ends(model.legs(p, X)); }, xi, h);
+    const MatrixXd fd_X = central_difference([&](const VectorXd& x) { return rod_ends(model.legs(xi, x)); }, X, h);
+    for (std::size_t k = 0; k < dRods.size(); ++k) {
+      CHECK((dRods[k].dAB_dxi - fd_xi.middleRows(6 * k, 6)).cwiseAbs().maxCoeff() < tol);
+      CHECK((dRods[k].dAB_dX - fd_X.middleRows(6 * k, 6)).cwiseAbs().maxCoeff() < tol);
+    }
+  }
+}
+
+TEST_CASE("I4 rods have length L, a parallelogram's rods are parallel", "[kinematics][i4]") {
+  const pmcal::i4::I4Model model;
+  pmcal::ParameterSet geometry = model.nominal();
+  geometry.set("L", 0.97);  // not the nominal, so that a hard-coded L would fail
+  const VectorXd xi = geometry.values();
+  for (const VectorXd& X : random_poses(model, 4, kPoses)) {
+    const std::vector<pmcal::Rod> rods = model.legs(xi, X);
+    REQUIRE(rods.size() == 8);
+    for (const auto& rod : rods) CHECK((rod.B - rod.A).norm() == Approx(0.97).epsilon(1e-12));
+    for (int leg = 0; leg < 4; ++leg) {
+      const Eigen::Vector3d u0 = (rods[2 * leg].B - rods[2 * leg].A).normalized();
+      const Eigen::Vector3d u1 = (rods[2 * leg + 1].B - rods[2 * leg + 1].A).normalized();
+      CHECK(u0.cross(u1).norm() < 1e-12);
+      CHECK(rods[2 * leg].leg == leg);
+    }
+    // Legs 1 and 3 lean forward, 2 and 4 backward (design/i4-model.md).
+    CHECK(rods[0].B.x() - rods[0].A.x() > 0);
+    CHECK(rods[2].B.x() - rods[2].A.x() < 0);
+    CHECK(rods[4].B.x() - rods[4].A.x() > 0);
+    CHECK(rods[6].B.x() - rods[6].A.x() < 0);
+  }
+}
+
+TEST_CASE("I4 closed-form DKM (eq. 5) agrees with a generic Newton DKM", "[kinematics][i4]") {
+  const pmcal::i4::I4Model model;
+  const VectorXd xi = model.nominal().values();
+  const pmcal::PoseBox box = model.workspace_box();
+  const VectorXd centre = (box.lower + box.upper) / 2;
+  for (const VectorXd& X : random_poses(model, 5, kPoses)) {
+    const VectorXd q = model.ikm(xi, X);
+    const VectorXd newton = pmcal::internal::newton_dkm(model, xi, q, centre);
+    CHECK((model.dkm(xi, q) - newton).lpNorm<Eigen::Infinity>() < 1e-10);
+  }
+}
+
+TEST_CASE("I4 Jacobian has the structure of eq. (4)", "[kinematics][i4]") {
+  const pmcal::i4::I4Model model;
+  const VectorXd xi = model.nominal().values();
+  for (const VectorXd& X : random_poses(model, 6, 20)) {
+    const MatrixXd J = model.jacobian(xi, X);
+    const std::vector<pmcal::Rod> rods = model.legs(xi, X);
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d u = (rods[2 * i].B - rods[2 * i].A).normalized();
+      CHECK(J(i, 0) == Approx(1.0));
+      CHECK(J(i, 1) == Approx(u.y() / u.x()).margin(1e-12));
+      CHECK(J(i, 2) == Approx(u.z() / u.x()).margin(1e-12));
+      CHECK(J(i, 3) == Approx(i < 2 ? 1.0 : -1.0));
+    }
+  }
+}
+
+TEST_CASE("I4 end-effector angle is T / r_pinion", "[kinematics][i4]") {
+  const pmcal::i4::I4Model model;
+  const VectorXd xi = model.nominal().values();
+  const double r = model.nominal().value("r_pinion");
+  VectorXd X(4);
+  X << 0.7, 0.05, -0.6, 0.02;
+  const Eigen::Isometry3d X_BE = model.end_effector(xi, X);
+  const Eigen::AngleAxisd aa(X_BE.linear());
+  CHECK(aa.angle() == Approx(0.02 / r));
+  CHECK(aa.axis().z() == Approx(1.0));
+  CHECK((X_BE.translation() - X.head<3>()).norm() < 1e-15);
+}
+
+TEST_CASE("Gough legs have length l0 + q and Jacobian rows are Plucker coordinates",
+          "[kinematics][gough]") {
+  const pmcal::gough::GoughModel model;
+  const VectorXd xi = model.nominal().values();
+  for (const VectorXd& X : random_poses(model, 8, kPoses)) {
+    const VectorXd q = model.ikm(xi, X);
+    const std::vector<pmcal::Rod> rods = model.legs(xi, X);
+    for (int i = 0; i < 6; ++i)
+      CHECK((rods[i].B - rods[i].A).norm() == Approx(xi[36 + i] + q[i]).epsilon(1e-12));
+
+    // dq/d(twist) by differences on SE(3): p <- p + dp, R <- exp([dw]x) R.
+    Eigen::Matrix3d R;
+    ceres::AngleAxisToRotationMatrix(X.data() + 3, R.data());
+    const auto q_of_twist = [&](const VectorXd& twist) {
+      Eigen::Matrix3d dR;
+      const Eigen::Vector3d dw = twist.tail<3>();
+      ceres::AngleAxisToRotationMatrix(dw.data(), dR.data());
+      const Eigen::Matrix3d R2 = dR * R;
+      VectorXd X2(6);
+      X2.head<3>() = X.head<3>() + twist.head<3>();
+      ceres::RotationMatrixToAngleAxis(R2.data(), X2.data() + 3);
+      return model.ikm(xi, X2);
+    };
+    const MatrixXd fd = central_difference(q_of_twist, VectorXd::Zero(6), 1e-6);
+    for (int i = 0; i < 6; ++i) {
+      const Eigen::Vector3d u = (rods[i].B - rods[i].A).normalized();
+      const Eigen::Vector3d Rb = rods[i].B - X.head<3>();
+      Eigen::Matrix<double, 1, 6> plucker;
+      plucker << u.transpose(), Rb.cross(u).transpose();
+      CHECK((fd.row(i) - plucker).cwiseAbs().maxCoeff() < 1e-7);
+    }
+  }
+}
+
+TEST_CASE("H4 rods have length L_i", "[kinematics][h4]") {
+  const pmcal::h4::H4Model model;
+  pmcal::ParameterSet geometry = model.nominal();
+  geometry.set("L3", 0.83);
+  const VectorXd xi = geometry.values();
+  for (const VectorXd& X : random_poses(model, 9, kPoses))
+    for (const auto& rod : model.legs(xi, X))
+      CHECK((rod.B - rod.A).norm() == Approx(rod.leg == 2 ? 0.83 : 0.8).epsilon(1e-12));
+}
+
+TEST_CASE("Poses outside the workspace and bad values are reported, not returned", "[kinematics]") {
+  const pmcal::i4::I4Model i4;
+  const VectorXd xi = i4.nominal().values();
+  VectorXd X(4);
+  X << 0.75, 0.0, -1.2, 0.0;  // deeper than the legs reach
+  CHECK_THROWS_AS(i4.ikm(xi, X), pmcal::WorkspaceError);
+  CHECK_THROWS_WITH(i4.ikm(xi, X), Catch::Contains("outside the workspace") && Catch::Contains("Z=-1.2"));
+  CHECK_THROWS_AS(i4.jacobian(xi, X), pmcal::WorkspaceError);
+  X[2] = std::nan("");
+  CHECK_THROWS_WITH(i4.ikm(xi, X), Catch::Contains("Z is not a finite number"));
+  CHECK_THROWS_AS(i4.ikm(xi, VectorXd::Zero(3)), pmcal::InputError);
+  // q2 - q1 too small: the legs of a pair would cross.
+  CHECK_THROWS_WITH(i4.dkm(xi, (VectorXd(4) << 0.0, -1.5, 0.0, -1.5).finished()),
+                    Catch::Contains("no assembly"));
+
+  const pmcal::gough::GoughModel gough;
+  VectorXd Xg(6);
+  Xg << 0, 0, 1.2, 0, 0, 0;  // legs longer than l0 + stroke
+  CHECK_THROWS_WITH(gough.ikm(gough.nominal().values(), Xg), Catch::Contains("actuator stroke"));
+  CHECK_THROWS_AS(gough.dkm(gough.nominal().values(), VectorXd::Constant(6, 0.5)), pmcal::WorkspaceError);
+}

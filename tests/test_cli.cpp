@@ -1,0 +1,120 @@
+// The `pmcal` command as a user runs it: outputs, exit codes, and bad input.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "pmcal/csv.hpp"
+#include "pmcal/io.hpp"
+#include "pmcal_catch.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / fmt::format("pmcal_test_cli_{}", ::getpid());
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+fs::path write(const std::string& name, const std::string& content) {
+  const fs::path file = scratch() / name;
+  std::ofstream(file) << content;
+  return file;
+}
+
+Run run_pmcal(const std::string& args) {
+  const fs::path out = scratch() / "stdout", err = scratch() / "stderr";
+  const std::string command =
+      fmt::format("'{}' {} > '{}' 2> '{}'", PMCAL_TEST_PMCAL_EXE, args, out.string(), err.string());
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, pmcal::read_text_file(out),
+          pmcal::read_text_file(err)};
+}
+
+}  // namespace
+
+TEST_CASE("pmcal plugins lists the built-in mechanisms", "[cli]") {
+  const Run table = run_pmcal("plugins");
+  CHECK(table.exit_code == 0);
+  for (const char* name : {"i4", "gough", "h4"}) CHECK_THAT(table.out, Catch::Contains(name));
+  const Run json = run_pmcal("plugins --json");
+  CHECK(json.exit_code == 0);
+  CHECK_THAT(json.out, Catch::Contains(R"("kind": "mechanism")") && Catch::Contains(R"("name": "gough")"));
+}
+
+TEST_CASE("pmcal eval: ikm then dkm gives the poses back to round-trip digits", "[cli]") {
+  const fs::path poses = write("poses.csv", "X,Y,Z,T\n0.75,0,-0.6,0\n0.6,0.1,-0.5,0.03\n0.9,-0.15,-0.7,-0.05\n");
+  const Run ikm = run_pmcal(fmt::format("eval i4 ikm --input '{}'", poses.string()));
+  REQUIRE(ikm.exit_code == 0);
+  const fs::path joints = write("joints.csv", ikm.out);
+  const Run dkm = run_pmcal(fmt::format("eval i4 dkm --input '{}'", joints.string()));
+  REQUIRE(dkm.exit_code == 0);
+  const pmcal::CsvTable in = pmcal::CsvTable::read(poses);
+  const pmcal::CsvTable back = pmcal::CsvTable::parse(dkm.out, "dkm output");
+  CHECK(back.header() == in.header());
+  REQUIRE(back.rows() == 3);
+  for (std::size_t r = 0; r < 3; ++r)
+    for (std::size_t c = 0; c < 4; ++c) CHECK(back.number(r, c) == Approx(in.number(r, c)).margin(1e-12));
+}
+
+TEST_CASE("pmcal eval jacobian prints J11..Jnm and honours --geometry", "[cli]") {
+  const fs::path poses = write("pose.csv", "X,Y,Z,T\n0.75,0,-0.6,0\n");
+  const fs::path geometry = write("g.yaml", "mechanism: i4\nparameters:\n  L: 0.95\n");
+  const Run nominal = run_pmcal(fmt::format("eval i4 jacobian --input '{}'", poses.string()));
+  const Run moved = run_pmcal(fmt::format("eval i4 jacobian --input '{}' --geometry '{}'", poses.string(), geometry.string()));
+  REQUIRE(nominal.exit_code == 0);
+  REQUIRE(moved.exit_code == 0);
+  const auto table = pmcal::CsvTable::parse(moved.out, "jacobian");
+  CHECK(table.header().size() == 16);
+  CHECK(table.header().front() == "J11");
+  CHECK(table.header().back() == "J44");
+  // Eq. (4) by hand at Y = 0, Z = -0.6, L = 0.95: row 1 is (1, (H - D)/rho, Z/rho, 1).
+  const double hd = 0.4 - 0.0536, rho = std::sqrt(0.95 * 0.95 - hd * hd - 0.36);
+  CHECK(table.number(0, table.column("J12")) == Approx(hd / rho).epsilon(1e-12));
+  CHECK(table.number(0, table.column("J13")) == Approx(-0.6 / rho).epsilon(1e-12));
+  CHECK(nominal.out != moved.out);
+}
+
+TEST_CASE("pmcal eval rejects bad input with a named reason and prints nothing", "[cli]") {
+  const auto rejects = [](const std::string& args, const std::string& reason) {
+    const Run run = run_pmcal(args);
+    CHECK(run.exit_code != 0);
+    CHECK(run.out.empty());
+    CHECK_THAT(run.err, Catch::Contains(reason));
+  };
+  const std::string good_row = "0.75,0,-0.6,0\n";
+  const auto input = [&](const std::string& name, const std::string& content) {
+    return fmt::format("eval i4 ikm --input '{}'", write(name, content).string());
+  };
+  rejects(input("far.csv", "X,Y,Z,T\n" + good_row + "0.75,0,-1.5,0\n"),
+          "row 2 (line 3): pose (X=0.75, Y=0, Z=-1.5, T=0) is outside the workspace");
+  rejects(input("nan.csv", "X,Y,Z,T\n" + good_row + "0.75,nan,-0.6,0\n"),
+          "row 2 (line 3): column 'Y' is not a finite number");
+  rejects(input("text.csv", "X,Y,Z,T\n0.75,zero,-0.6,0\n"), "column 'Y' is not a number: 'zero'");
+  rejects(input("missing.csv", "X,Y,T\n0.75,0,0\n"), "missing column 'Z'");
+  rejects(input("ragged.csv", "X,Y,Z,T\n0.75,0,-0.6\n"), "row 1 (line 2) has 3 fields, the header has 4");
+  rejects(input("empty.csv", ""), "empty CSV file");
+  rejects(input("dup.csv", "X,Y,Z,Z,T\n"), "names column 'Z' twice");
+  rejects(fmt::format("eval i4 dkm --input '{}'", write("cross.csv", "q1,q2,q3,q4\n0,-1.5,0,-1.5\n").string()),
+          "no assembly");
+  rejects(fmt::format("eval gough ikm --input '{}'", write("long.csv", "x,y,z,rx,ry,rz\n0,0,1.3,0,0,0\n").string()),
+          "actuator stroke");
+  rejects(fmt::format("eval i4 ikm --input '{}' --geometry '{}'", write("ok.csv", "X,Y,Z,T\n" + good_row).string(),
+                      write("bad.yaml", "mechanism: i4\nparameters:\n  Lx: 1\n").string()),
+          "no parameter 'Lx'");
+  rejects("eval nosuch ikm --input /dev/null", "no mechanism plugin named 'nosuch'");
+  rejects("eval i4 fk --input /dev/null", "fk");
+  rejects("eval i4 ikm --input /no/such/file.csv", "/no/such/file.csv");
+}

@@ -1,0 +1,14 @@
+// Broken: built against another plugin ABI.
+#include "pmcal/plugin.hpp"
+
+using namespace pmcal;
+
+static void* create() { return nullptr; }
+
+PMCAL_PLUGIN_EXPORT const PluginInfo* pmcal_plugin_entry() {
+  static const PluginInfo info{sizeof(PluginInfo), alignof(PluginInfo),
+                               kPluginAbiVersion + 1, kPluginApiVersion,
+                               PluginKind::kMechanism, "badabi", "0.0.1", "broken",
+                               create};
+  return &info;
+}

@@ -1,0 +1,4 @@
+// Broken: the entry point returns no info.
+#include "pmcal/plugin.hpp"
+
+PMCAL_PLUGIN_EXPORT const pmcal::PluginInfo* pmcal_plugin_entry() { return nullptr; }

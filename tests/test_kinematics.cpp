@@ -241,3 +241,47 @@ TEST_CASE("Poses outside the workspace and bad values are reported, not returned
   CHECK_THROWS_WITH(gough.ikm(gough.nominal().values(), Xg), Catch::Contains("actuator stroke"));
   CHECK_THROWS_AS(gough.dkm(gough.nominal().values(), VectorXd::Constant(6, 0.5)), pmcal::WorkspaceError);
 }
+
+TEMPLATE_TEST_CASE("pose_from_end_effector inverts end_effector, with exact derivatives",
+                   "[kinematics][derivatives]", pmcal::i4::I4Model, pmcal::gough::GoughModel,
+                   pmcal::h4::H4Model) {
+  const TestType model;
+  const VectorXd xi = model.nominal().values();
+  for (const VectorXd& X : random_poses(model, 10, 20)) {
+    const Eigen::Isometry3d X_BE = model.end_effector(xi, X);
+    MatrixXd dX_dtwist, dX_dxi;
+    CHECK((model.pose_from_end_effector(xi, X_BE, &dX_dtwist, &dX_dxi) - X).template lpNorm<Eigen::Infinity>() < 1e-12);
+    const auto perturbed = [&](const VectorXd& twist) {
+      Eigen::Isometry3d T = X_BE;
+      T.translation() += twist.head<3>();
+      const Eigen::Vector3d dw = twist.tail<3>();
+      T.linear() = Eigen::AngleAxisd(dw.norm(), dw.norm() > 0 ? Eigen::Vector3d(dw.normalized()) : Eigen::Vector3d::UnitZ()).toRotationMatrix() * X_BE.linear();
+      return model.pose_from_end_effector(xi, T);
+    };
+    CHECK((dX_dtwist - central_difference(perturbed, VectorXd::Zero(6), 1e-6)).cwiseAbs().maxCoeff() < 1e-7);
+    const auto of_xi = [&](const VectorXd& p) { return model.pose_from_end_effector(p, X_BE); };
+    CHECK((dX_dxi - central_difference(of_xi, xi, 1e-6)).cwiseAbs().maxCoeff() < 1e-7);
+  }
+}
+
+TEST_CASE("I4 Jacobian from measured leg directions equals the model's (eq. 4)", "[kinematics][i4]") {
+  const pmcal::i4::I4Model model;
+  REQUIRE(model.has_jacobian_from_directions());
+  REQUIRE_FALSE(pmcal::gough::GoughModel().has_jacobian_from_directions());
+  const VectorXd xi = model.nominal().values();
+  for (const VectorXd& X : random_poses(model, 11, 20)) {
+    const std::vector<pmcal::Rod> rods = model.legs(xi, X);
+    std::vector<Eigen::Vector3d> u(4);
+    for (int i = 0; i < 4; ++i) u[i] = (rods[2 * i + 1].B - rods[2 * i + 1].A).normalized();
+    MatrixXd dJ_du;
+    CHECK((model.jacobian_from_directions(xi, u, &dJ_du) - model.jacobian(xi, X)).cwiseAbs().maxCoeff() < 1e-12);
+    VectorXd u_flat(12);
+    for (int i = 0; i < 4; ++i) u_flat.segment<3>(3 * i) = u[i];
+    const auto J_of_u = [&](const VectorXd& v) {
+      std::vector<Eigen::Vector3d> w(4);
+      for (int i = 0; i < 4; ++i) w[i] = v.segment<3>(3 * i);
+      return row_major(model.jacobian_from_directions(xi, w));
+    };
+    CHECK((dJ_du - central_difference(J_of_u, u_flat, 1e-7)).cwiseAbs().maxCoeff() < 1e-6);
+  }
+}

@@ -135,6 +135,14 @@ struct H4Kernel {
     for (int k = 0; k < 9; ++k) R_BE[k] = R[k];
   }
 
+  /// The inverse of EndEffector(): theta is the angle of R_BE about z_B.
+  template <typename T>
+  static void PoseFromEndEffector(const T*, const T* p_BE, const T* R_BE, T* X) {
+    using std::atan2;
+    for (int k = 0; k < 3; ++k) X[k] = p_BE[k];
+    X[3] = atan2(R_BE[1], R_BE[0]);
+  }
+
   static int RodLeg(int rod) { return rod / 2; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
 };

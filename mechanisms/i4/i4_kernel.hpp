@@ -20,6 +20,7 @@ struct I4Kernel {
   static constexpr int kParams = 10;
   static constexpr int kRods = 8;  // each leg is a parallelogram: two rods
   enum Param { H, Q02, Q03, Q04, S, D, L, R_PINION, ROD_RADIUS, ROD_SPACING };
+  static constexpr double kNominalPinionRadius = 0.025;  // m; sets the range of T in Workspace()
 
   static std::string Name() { return "i4"; }
   static std::vector<std::string> PoseNames() { return {"X", "Y", "Z", "T"}; }
@@ -33,14 +34,14 @@ struct I4Kernel {
         {"S", 0.080, "m", "half x-spacing of the platform joints B_i"},
         {"D", 0.0536, "m", "half y-spacing of the platform joints B_i"},
         {"L", 1.001, "m", "leg (rod) length"},
-        {"r_pinion", 0.025, "m", "pinion radius: end-effector angle = T / r_pinion", true},
+        {"r_pinion", kNominalPinionRadius, "m", "pinion radius: end-effector angle = T / r_pinion", true},
         {"rod_radius", 0.008, "m", "radius of each parallelogram rod", true},
         {"rod_spacing", 0.100, "m", "distance between the two rods of a leg, along x_B", true},
     };
   }
   static PoseBox Workspace() {
     // 500 x 400 x 400 mm and a full end-effector turn (T = +-pi r_pinion).
-    const double t = M_PI * 0.025;
+    const double t = M_PI * kNominalPinionRadius;
     PoseBox box{Eigen::Vector4d(0.50, -0.20, -0.80, -t), Eigen::Vector4d(1.00, 0.20, -0.40, t)};
     return box;
   }
@@ -120,6 +121,27 @@ struct I4Kernel {
     const T c = cos(theta), s = sin(theta);
     const T R[9] = {c, s, T(0), -s, c, T(0), T(0), T(0), T(1)};  // column-major Rz(theta)
     for (int k = 0; k < 9; ++k) R_BE[k] = R[k];
+  }
+
+  /// The inverse of EndEffector(): T = r_pinion * (angle of R_BE about z_B).
+  template <typename T>
+  static void PoseFromEndEffector(const T* xi, const T* p_BE, const T* R_BE, T* X) {
+    using std::atan2;
+    for (int k = 0; k < 3; ++k) X[k] = p_BE[k];
+    X[3] = xi[R_PINION] * atan2(R_BE[1], R_BE[0]);
+  }
+
+  /// Eq. (4) from measured leg directions: row i is (1, u_iy / u_ix, u_iz / u_ix, s_i).
+  template <typename T>
+  static void JacobianFromDirections(const T*, const T* u, T* J) {
+    const double s[4] = {1, 1, -1, -1};
+    for (int i = 0; i < 4; ++i) {
+      const T* ui = u + 3 * i;
+      J[4 * i + 0] = T(1);
+      J[4 * i + 1] = ui[1] / ui[0];
+      J[4 * i + 2] = ui[2] / ui[0];
+      J[4 * i + 3] = T(s[i]);
+    }
   }
 
   static int RodLeg(int rod) { return rod / 2; }

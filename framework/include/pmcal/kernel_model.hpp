@@ -25,6 +25,11 @@
 //     // Optional: DKM (closed form, or a Newton of its own); nullptr on success,
 //     // otherwise why q has no assembly. Without it, a generic Newton is used.
 //     static const char* Dkm(const double* xi, const double* q, const double* seed, double* X);
+//     // Optional: X from an end-effector frame (p, R column-major); default:
+//     // the pose is the position and the rotation vector of R.
+//     template <typename T> static void PoseFromEndEffector(const T* xi, const T* p, const T* R, T* X);
+//     // Optional: J from one unit leg direction per leg (3 n values, in R_B).
+//     template <typename T> static void JacobianFromDirections(const T* xi, const T* u, T* J);
 //   };
 //
 // Wrap it as `KernelModel<MyKernel>` and export it with PMCAL_MECHANISM_PLUGIN.
@@ -38,6 +43,7 @@
 #include <vector>
 
 #include <ceres/jet.h>
+#include <ceres/rotation.h>
 #include <Eigen/LU>
 
 #include "pmcal/error.hpp"
@@ -217,7 +223,96 @@ class KernelModel final : public MechanismModel {
     return X_BE;
   }
 
+  Eigen::VectorXd pose_from_end_effector(const Eigen::VectorXd& xi, const Eigen::Isometry3d& X_BE,
+                                         Eigen::MatrixXd* dX_dtwist = nullptr,
+                                         Eigen::MatrixXd* dX_dxi = nullptr) const override {
+    internal::check_vector(*this, xi, p, "geometry", nullptr);
+    PMCAL_THROW_UNLESS(X_BE.matrix().allFinite(), InputError,
+                       "end-effector frame for mechanism '{}' is not finite", name_);
+    Eigen::VectorXd X(m);
+    const Eigen::Vector3d p_BE = X_BE.translation();
+    const Eigen::Matrix3d R_BE = X_BE.linear();
+    pose_from_frame<double>(xi.data(), p_BE.data(), R_BE.data(), X.data());
+    if (dX_dtwist || dX_dxi) {
+      // Jets over (xi, dp, dw) at zero twist: p <- p + dp, R <- exp([dw]x) R.
+      using Jet = ceres::Jet<double, p + 6>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, 3> dw, p_j;
+      for (int k = 0; k < 3; ++k) {
+        p_j[k] = Jet(p_BE[k], p + k);
+        dw[k] = Jet(0.0, p + 3 + k);
+      }
+      std::array<Jet, 9> dR, R_j;
+      ceres::AngleAxisToRotationMatrix(dw.data(), dR.data());
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) {
+          R_j[3 * c + r] = Jet(0.0);
+          for (int k = 0; k < 3; ++k) R_j[3 * c + r] += dR[3 * k + r] * R_BE(k, c);
+        }
+      std::array<Jet, m> X_j;
+      pose_from_frame<Jet>(xi_j.data(), p_j.data(), R_j.data(), X_j.data());
+      if (dX_dtwist) dX_dtwist->resize(m, 6);
+      if (dX_dxi) dX_dxi->resize(m, p);
+      for (int i = 0; i < m; ++i) {
+        if (dX_dxi) dX_dxi->row(i) = X_j[i].v.template head<p>().transpose();
+        if (dX_dtwist) dX_dtwist->row(i) = X_j[i].v.template tail<6>().transpose();
+      }
+    }
+    return X;
+  }
+
+  bool has_jacobian_from_directions() const override {
+    return requires(const double* in, double* out) { K::JacobianFromDirections(in, in, out); };
+  }
+
+  Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,
+                                           const std::vector<Eigen::Vector3d>& u_B,
+                                           Eigen::MatrixXd* dJ_du = nullptr) const override {
+    if constexpr (requires(const double* in, double* out) { K::JacobianFromDirections(in, in, out); }) {
+      internal::check_vector(*this, xi, p, "geometry", nullptr);
+      PMCAL_THROW_UNLESS(static_cast<int>(u_B.size()) == n, InputError,
+                         "mechanism '{}' needs {} leg directions, got {}", name_, n, u_B.size());
+      std::array<double, 3 * n> u;
+      for (int i = 0; i < n; ++i) {
+        PMCAL_THROW_UNLESS(u_B[i].allFinite() && u_B[i].norm() > 0.5, InputError,
+                           "direction of leg {} for mechanism '{}' is not a unit vector", i + 1, name_);
+        for (int k = 0; k < 3; ++k) u[3 * i + k] = u_B[i][k];
+      }
+      Eigen::Matrix<double, n, m, Eigen::RowMajor> J;
+      K::JacobianFromDirections(xi.data(), u.data(), J.data());
+      PMCAL_THROW_UNLESS(J.allFinite(), WorkspaceError,
+                         "mechanism '{}': the leg directions give no finite Jacobian (singular)", name_);
+      if (dJ_du) {
+        using Jet = ceres::Jet<double, 3 * n>;
+        std::array<Jet, p> xi_j = constant_jets<Jet, p>(xi);
+        std::array<Jet, 3 * n> u_j;
+        for (int k = 0; k < 3 * n; ++k) u_j[k] = Jet(u[k], k);
+        std::array<Jet, n * m> J_j;
+        K::JacobianFromDirections(xi_j.data(), u_j.data(), J_j.data());
+        dJ_du->resize(n * m, 3 * n);
+        for (int k = 0; k < n * m; ++k) dJ_du->row(k) = J_j[k].v.transpose();
+      }
+      return J;
+    } else {
+      throw InputError(fmt::format(
+          "mechanism '{}' cannot write its Jacobian from leg directions alone", name_));
+    }
+  }
+
  private:
+  template <typename T>
+  static void pose_from_frame(const T* xi, const T* p_BE, const T* R_BE, T* X) {
+    if constexpr (requires { K::template PoseFromEndEffector<double>(nullptr, nullptr, nullptr, nullptr); }) {
+      K::PoseFromEndEffector(xi, p_BE, R_BE, X);
+    } else if constexpr (m == 6) {
+      for (int k = 0; k < 3; ++k) X[k] = p_BE[k];
+      ceres::RotationMatrixToAngleAxis(R_BE, X + 3);
+    } else {
+      throw InputError(fmt::format(
+          "mechanism '{}' does not say how to read its pose from an end-effector frame", K::Name()));
+    }
+  }
+
   template <class Jet, int N>
   static std::array<Jet, N> seed_jets(const Eigen::VectorXd& v, int first) {
     std::array<Jet, N> out;

@@ -81,6 +81,24 @@ class MechanismModel {
   virtual Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi,
                                          const Eigen::VectorXd& X) const = 0;
 
+  /// X from the end-effector frame X_BE (the inverse of end_effector()), for
+  /// measured frames: components the model cannot produce (an I4's tilt) are
+  /// dropped. dX_dtwist is m x 6 for the perturbation p <- p + dp, R <- exp([dw]x) R
+  /// of X_BE, twist (dp, dw); dX_dxi is m x p.
+  virtual Eigen::VectorXd pose_from_end_effector(const Eigen::VectorXd& xi,
+                                                 const Eigen::Isometry3d& X_BE,
+                                                 Eigen::MatrixXd* dX_dtwist = nullptr,
+                                                 Eigen::MatrixXd* dX_dxi = nullptr) const = 0;
+
+  /// Whether the mechanism can write its Jacobian from measured leg directions
+  /// alone (what the Jacobian method of Renaud et al. 2004 needs).
+  virtual bool has_jacobian_from_directions() const = 0;
+  /// J from one unit direction u_i per leg, in R_B (for the I4, eq. 4). dJ_du is
+  /// (n m) x (3 n), vec(J) row-major. Throws InputError if the mechanism cannot.
+  virtual Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,
+                                                   const std::vector<Eigen::Vector3d>& u_B,
+                                                   Eigen::MatrixXd* dJ_du = nullptr) const = 0;
+
   /// The nominal geometry, with the default fixed/free flags.
   ParameterSet nominal() const { return ParameterSet(name(), parameter_info()); }
 };

@@ -1,0 +1,4 @@
+# Per-pose cost of each mechanism's kinematics, with and without exact derivatives.
+add_executable(bench_kinematics bench_kinematics.cpp)
+target_link_libraries(bench_kinematics PRIVATE
+  benchmark::benchmark pmcal::framework pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)

@@ -18,6 +18,8 @@ function(pmcal_add_plugin kind name)
     if(ARG_INSTALL_DESTINATION)
       install(TARGETS ${target} LIBRARY DESTINATION "${ARG_INSTALL_DESTINATION}")
     elseif(DEFINED PMCAL_PLUGIN_SUBDIR)
+      # lib/pmcal/plugins -> lib, where the framework library is installed.
+      set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
       install(TARGETS ${target} LIBRARY DESTINATION "${PMCAL_PLUGIN_SUBDIR}")
     endif()
   endif()

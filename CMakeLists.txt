@@ -29,11 +29,15 @@ find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Debian 12's urdfdom config defines the imported targets urdfdom::urdfdom_model etc.
+# (and urdfdom_LIBRARIES); it finds console_bridge and urdfdom_headers itself.
+find_package(urdfdom REQUIRED)
 
 include(cmake/pmcalPlugin.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+add_subdirectory(identifiers)
 add_subdirectory(mechanisms)
 add_subdirectory(apps)
 

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   };
   add(pmcal::cli::add_plugins_command(app, globals));
   add(pmcal::cli::add_eval_command(app, globals));
+  add(pmcal::cli::add_urdf_command(app, globals));
+  add(pmcal::cli::add_identifiability_command(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -28,3 +28,10 @@ add_subdirectory(broken_plugins)
 add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+pmcal_add_test(test_urdf SOURCES test_urdf.cpp
+  LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4 urdfdom::urdfdom_model)
+add_dependencies(test_urdf pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+pmcal_add_test(test_jacobian_method SOURCES test_jacobian_method.cpp
+  LIBS pmcal::identification pmcal::kernel_i4)
+pmcal_add_test(test_dataset SOURCES test_dataset.cpp LIBS pmcal::identification pmcal::kernel_i4)
+pmcal_add_test(test_validation SOURCES test_validation.cpp LIBS pmcal::identification pmcal::kernel_i4)

@@ -118,3 +118,23 @@ TEST_CASE("pmcal eval rejects bad input with a named reason and prints nothing",
   rejects("eval i4 fk --input /dev/null", "fk");
   rejects("eval i4 ikm --input /no/such/file.csv", "/no/such/file.csv");
 }
+
+TEST_CASE("pmcal identifiability finds the I4's four combinations and names what a poor set loses", "[cli]") {
+  const fs::path poses = write("id_poses.csv", "X,Y,Z,T\n0.75,0,-0.6,0\n0.6,0.1,-0.5,0.03\n0.9,-0.15,-0.7,-0.05\n0.55,0.18,-0.45,0.07\n");
+  const Run rich = run_pmcal(fmt::format("identifiability i4 --method jacobian --poses '{}' --json", poses.string()));
+  REQUIRE(rich.exit_code == 0);
+  CHECK_THAT(rich.out, Catch::Contains(R"("rank": 4)") && Catch::Contains(R"("H - D")") &&
+                           Catch::Contains(R"("lost": [])"));
+  const fs::path same = write("id_same.csv", "X,Y,Z,T\n0.75,0,-0.6,0\n0.75,0,-0.6,0\n");
+  const Run poor = run_pmcal(fmt::format("identifiability i4 --poses '{}'", same.string()));
+  REQUIRE(poor.exit_code == 0);
+  CHECK_THAT(poor.out, Catch::Contains("rank 3 of 7") && Catch::Contains("loses 1 combination"));
+  const Run far = run_pmcal(fmt::format("identifiability i4 --poses '{}'",
+                                        write("id_far.csv", "X,Y,Z,T\n0.75,0,-1.5,0\n").string()));
+  CHECK(far.exit_code != 0);
+  CHECK_THAT(far.err, Catch::Contains("row 1 (line 2)"));
+  const Run gough = run_pmcal(fmt::format("identifiability gough --poses '{}'",
+                                          write("id_g.csv", "x,y,z,rx,ry,rz\n0,0,0.85,0,0,0\n").string()));
+  CHECK(gough.exit_code != 0);
+  CHECK_THAT(gough.err, Catch::Contains("Jacobian from leg directions; 'gough' does not"));
+}

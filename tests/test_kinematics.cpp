@@ -285,3 +285,25 @@ TEST_CASE("I4 Jacobian from measured leg directions equals the model's (eq. 4)",
     CHECK((dJ_du - central_difference(J_of_u, u_flat, 1e-7)).cwiseAbs().maxCoeff() < 1e-6);
   }
 }
+
+TEMPLATE_TEST_CASE("end_effector twist derivatives equal central differences", "[kinematics][derivatives]",
+                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+  const TestType model;
+  const VectorXd xi = model.nominal().values();
+  // Twist of X_BE(v) relative to X_BE(v0): (p - p0, log(R R0^T)).
+  const auto twist = [](const Eigen::Isometry3d& T, const Eigen::Isometry3d& T0) {
+    VectorXd t(6);
+    const Eigen::AngleAxisd aa(T.linear() * T0.linear().transpose());
+    t << T.translation() - T0.translation(), aa.angle() * aa.axis();
+    return t;
+  };
+  for (const VectorXd& X : random_poses(model, 12, 20)) {
+    MatrixXd dX, dxi;
+    const Eigen::Isometry3d X_BE = model.end_effector(xi, X, &dX, &dxi);
+    CHECK((dX - central_difference([&](const VectorXd& x) { return twist(model.end_effector(xi, x), X_BE); }, X, 1e-6))
+              .cwiseAbs().maxCoeff() < 1e-7);
+    // I4: d(theta)/d(r_pinion) = -T / r^2 is large, so compare relative to the scale.
+    CHECK((dxi - central_difference([&](const VectorXd& p) { return twist(model.end_effector(p, X), X_BE); }, xi, 1e-6))
+              .cwiseAbs().maxCoeff() < 1e-7 * std::max(1.0, dxi.cwiseAbs().maxCoeff()));
+  }
+}

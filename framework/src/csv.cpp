@@ -74,10 +74,15 @@ CsvTable CsvTable::read(const std::filesystem::path& file) {
 }
 
 std::size_t CsvTable::column(std::string_view name) const {
-  for (std::size_t i = 0; i < header_.size(); ++i)
-    if (header_[i] == name) return i;
+  if (const auto i = find_column(name)) return *i;
   throw InputError(fmt::format("{}: missing column '{}' (the header has: {})", source_, name,
                                fmt::join(header_, ", ")));
+}
+
+std::optional<std::size_t> CsvTable::find_column(std::string_view name) const {
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return i;
+  return std::nullopt;
 }
 
 std::vector<std::size_t> CsvTable::columns(const std::vector<std::string>& names) const {
@@ -101,6 +106,11 @@ double CsvTable::number(std::size_t row, std::size_t column) const {
                      "{}: column '{}' is not a finite number: '{}'", where(row), header_[column],
                      cell);
   return value;
+}
+
+std::optional<double> CsvTable::optional_number(std::size_t row, std::size_t column) const {
+  if (cells_[row][column].empty()) return std::nullopt;
+  return number(row, column);
 }
 
 Eigen::VectorXd CsvTable::numbers(std::size_t row, const std::vector<std::size_t>& columns) const {

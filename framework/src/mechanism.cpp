@@ -64,6 +64,13 @@ void throw_no_assembly(const MechanismModel& model, const Eigen::VectorXd& q, co
                                    describe(q, nullptr), model.name(), why));
 }
 
+void throw_no_urdf(const MechanismModel& model) {
+  throw Error(
+      fmt::format("mechanism '{}' does not describe its URDF: its kernel has no Urdf and "
+                  "FromUrdf functions (see kernel_model.hpp and docs/urdf.md)",
+                  model.name()));
+}
+
 Eigen::VectorXd newton_dkm(const MechanismModel& model, const Eigen::VectorXd& xi,
                            const Eigen::VectorXd& q, const Eigen::VectorXd& X_seed) {
   constexpr int kMaxIterations = 50;

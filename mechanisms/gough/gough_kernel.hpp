@@ -161,6 +161,38 @@ struct GoughKernel {
   static int RodLeg(int rod) { return rod; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
 
+  /// URDF (docs/urdf.md): six extensible legs, a universal joint at a_i on the base and
+  /// a spherical joint at b_i on the platform, whose frame is the end-effector frame.
+  static UrdfGeometry Urdf(const double* xi, const double*) {
+    UrdfGeometry g;
+    for (int i = 0; i < 6; ++i) {
+      UrdfLeg leg;
+      leg.actuator = UrdfLeg::Actuator::kPrismaticRod;
+      leg.p_BA = Eigen::Vector3d(xi + kA + 3 * i);
+      leg.base_revolutes = 2;
+      leg.platform_revolutes = 3;
+      leg.part = 0;
+      leg.p_PB = Eigen::Vector3d(xi + kB + 3 * i);
+      leg.rod_length = xi[kL0 + i];
+      leg.rod_radius = xi[kRadius];
+      g.legs.push_back(leg);
+    }
+    g.X_EP.push_back(Eigen::Isometry3d::Identity());
+    return g;
+  }
+
+  /// a_i, b_i and l0_i from leg i; the radius from leg 1.
+  static void FromUrdf(const UrdfGeometry& g, double* xi) {
+    for (int i = 0; i < 6; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        xi[kA + 3 * i + k] = g.legs[i].p_BA[k];
+        xi[kB + 3 * i + k] = g.legs[i].p_PB[k];
+      }
+      xi[kL0 + i] = g.legs[i].rod_length;
+    }
+    xi[kRadius] = g.legs[0].rod_radius;
+  }
+
   /// DKM by Newton on SE(3): the step (dp, dw) solves the Plucker-row system and the
   /// rotation is updated as R <- exp([dw]x) R, so it stays a rotation.
   static const char* Dkm(const double* xi, const double* q, const double* seed, double* X);

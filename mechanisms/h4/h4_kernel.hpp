@@ -145,6 +145,59 @@ struct H4Kernel {
 
   static int RodLeg(int rod) { return rod / 2; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
+
+  /// URDF (docs/urdf.md): four carriages sliding along z_B carry A_i = (a_ix, a_iy, q0_i)
+  /// at q = 0; parallelogram legs of length L_i; legs 1, 2 end on side part 0 at
+  /// B = (0, -+s, 0) from C_1, legs 3, 4 on side part 1 from C_2. The parts keep R_B's
+  /// axes; E, on the central bar, is turned by theta, with C_1,2 at (-+d, 0, 0) in E.
+  static UrdfGeometry Urdf(const double* xi, const double* X) {
+    UrdfGeometry g;
+    for (int i = 0; i < 4; ++i) {
+      UrdfLeg leg;
+      leg.actuator = UrdfLeg::Actuator::kPrismatic;
+      leg.axis_B = Eigen::Vector3d::UnitZ();
+      leg.p_BA = Eigen::Vector3d(xi[kA + 2 * i], xi[kA + 2 * i + 1], xi[kQ0 + i]);
+      leg.p_BO = leg.p_BA;
+      leg.part = i / 2;
+      leg.p_PB = Eigen::Vector3d(0.0, i % 2 == 0 ? -xi[kS] : xi[kS], 0.0);
+      leg.rod_length = xi[kL + i];
+      leg.rod_radius = xi[kRadius];
+      leg.rod_spacing = xi[kSpacing];
+      leg.spacing_axis_B = Eigen::Vector3d::UnitX();
+      g.legs.push_back(leg);
+    }
+    const Eigen::Matrix3d R_EB =
+        Eigen::AngleAxisd(-X[3], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (const double side : {-1.0, 1.0}) {
+      Eigen::Isometry3d X_EP = Eigen::Isometry3d::Identity();
+      X_EP.linear() = R_EB;
+      X_EP.translation() = Eigen::Vector3d(side * xi[kD], 0.0, 0.0);
+      g.X_EP.push_back(X_EP);
+    }
+    // The central bar, C_1 to C_2 along x_E: drawn, and its length checked against d.
+    Eigen::Isometry3d X_EC = Eigen::Isometry3d::Identity();
+    X_EC.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    g.cylinders.push_back({"central_bar", kBarRadius, 2 * xi[kD], X_EC});
+    return g;
+  }
+
+  /// a_i and q0_i from A_i, L_i from leg i, d from part 0's place in E, s from B_1,
+  /// the rod radius and spacing from leg 1.
+  static void FromUrdf(const UrdfGeometry& g, double* xi) {
+    for (int i = 0; i < 4; ++i) {
+      xi[kA + 2 * i] = g.legs[i].p_BA.x();
+      xi[kA + 2 * i + 1] = g.legs[i].p_BA.y();
+      xi[kQ0 + i] = g.legs[i].p_BA.z();
+      xi[kL + i] = g.legs[i].rod_length;
+    }
+    xi[kD] = -g.X_EP[0].translation().x();
+    xi[kS] = -g.legs[0].p_PB.y();
+    xi[kRadius] = g.legs[0].rod_radius;
+    xi[kSpacing] = g.legs[0].rod_spacing;
+  }
+
+ private:
+  static constexpr double kBarRadius = 0.015;  // m, drawn only
 };
 
 using H4Model = KernelModel<H4Kernel>;

@@ -147,6 +147,56 @@ struct I4Kernel {
   static int RodLeg(int rod) { return rod / 2; }
   static double RodRadius(const double* xi, int) { return xi[ROD_RADIUS]; }
 
+  /// URDF (docs/urdf.md): four carriages sliding along x_B carry A_i = (q0_i, -+H, 0) at
+  /// q = 0; parallelogram legs of length L; legs 1, 2 end on plate part 0 at
+  /// B = (-+S, -D, 0), legs 3, 4 on part 1 at (-+S, +D, 0), both parts with R_B's axes,
+  /// at (X + T, Y, Z) and (X - T, Y, Z); E turned by T / r_pinion, carrying the pinion.
+  static UrdfGeometry Urdf(const double* xi, const double* X) {
+    UrdfGeometry g;
+    const double q0[4] = {0.0, xi[Q02], xi[Q03], xi[Q04]};
+    for (int i = 0; i < 4; ++i) {
+      UrdfLeg leg;
+      leg.actuator = UrdfLeg::Actuator::kPrismatic;
+      leg.axis_B = Eigen::Vector3d::UnitX();
+      leg.p_BA = Eigen::Vector3d(q0[i], i < 2 ? -xi[H] : xi[H], 0.0);
+      leg.p_BO = leg.p_BA;
+      leg.part = i / 2;
+      leg.p_PB = Eigen::Vector3d(i % 2 == 0 ? -xi[S] : xi[S], i < 2 ? -xi[D] : xi[D], 0.0);
+      leg.rod_length = xi[L];
+      leg.rod_radius = xi[ROD_RADIUS];
+      leg.rod_spacing = xi[ROD_SPACING];
+      leg.spacing_axis_B = Eigen::Vector3d::UnitX();
+      g.legs.push_back(leg);
+    }
+    // X_EP_k = X_BE^-1 X_BP_k, R_BP_k = I, p_BP_k = (X +- T, Y, Z): p_EP_k = R_BE^T (+-T, 0, 0).
+    const Eigen::Matrix3d R_EB = Eigen::AngleAxisd(X[3] / xi[R_PINION], Eigen::Vector3d::UnitZ())
+                                     .toRotationMatrix()
+                                     .transpose();
+    for (const double sign : {1.0, -1.0}) {
+      Eigen::Isometry3d X_EP = Eigen::Isometry3d::Identity();
+      X_EP.linear() = R_EB;
+      X_EP.translation() = R_EB * Eigen::Vector3d(sign * X[3], 0.0, 0.0);
+      g.X_EP.push_back(X_EP);
+    }
+    g.cylinders.push_back({"pinion", xi[R_PINION], kPinionLength, Eigen::Isometry3d::Identity()});
+    return g;
+  }
+
+  /// Each parameter from one place: H from A_1, the offsets from A_2..A_4, S and D from
+  /// B_1, L, the rod radius and spacing from leg 1, r_pinion from the pinion.
+  static void FromUrdf(const UrdfGeometry& g, double* xi) {
+    xi[H] = -g.legs[0].p_BA.y();
+    xi[Q02] = g.legs[1].p_BA.x();
+    xi[Q03] = g.legs[2].p_BA.x();
+    xi[Q04] = g.legs[3].p_BA.x();
+    xi[S] = -g.legs[0].p_PB.x();
+    xi[D] = -g.legs[0].p_PB.y();
+    xi[L] = g.legs[0].rod_length;
+    xi[R_PINION] = g.cylinder("pinion").radius;
+    xi[ROD_RADIUS] = g.legs[0].rod_radius;
+    xi[ROD_SPACING] = g.legs[0].rod_spacing;
+  }
+
   /// Eq. (5), with the Z line that inverts the IKM (design/i4-model.md).
   static const char* Dkm(const double* xi, const double* q, const double*, double* X) {
     const double hd = xi[H] - xi[D];
@@ -166,6 +216,7 @@ struct I4Kernel {
 
  private:
   static constexpr double kMinRadicand = 1e-12;  // m^2: rho below 1 um is singular
+  static constexpr double kPinionLength = 0.02;  // m, drawn only
 };
 
 using I4Model = KernelModel<I4Kernel>;

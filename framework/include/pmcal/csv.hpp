@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,10 +26,16 @@ class CsvTable {
 
   /// Index of column `name`; InputError naming the file and the expected columns if absent.
   std::size_t column(std::string_view name) const;
+  /// Index of column `name`, or nullopt if the table has none (for optional columns).
+  std::optional<std::size_t> find_column(std::string_view name) const;
   /// Indices of `names`, in that order.
   std::vector<std::size_t> columns(const std::vector<std::string>& names) const;
   /// Cell as a finite double; InputError naming file, row, line and column otherwise.
   double number(std::size_t row, std::size_t column) const;
+  /// Like number(), but an empty cell is absent (nullopt) rather than an error.
+  std::optional<double> optional_number(std::size_t row, std::size_t column) const;
+  /// Cell text, trimmed of surrounding blanks.
+  const std::string& text(std::size_t row, std::size_t column) const { return cells_[row][column]; }
   /// The cells of `columns` in `row` as numbers.
   Eigen::VectorXd numbers(std::size_t row, const std::vector<std::size_t>& columns) const;
   /// "file: row R (line N)", for messages about a row.

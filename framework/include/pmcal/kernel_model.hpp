@@ -30,6 +30,12 @@
 //     template <typename T> static void PoseFromEndEffector(const T* xi, const T* p, const T* R, T* X);
 //     // Optional: J from one unit leg direction per leg (3 n values, in R_B).
 //     template <typename T> static void JacobianFromDirections(const T* xi, const T* u, T* J);
+//     // Optional, both or neither: how the geometry maps onto a URDF (urdf_geometry.hpp,
+//     // docs/urdf.md). Urdf describes xi drawn at pose X; FromUrdf sets every
+//     // parameter, each read from one place of the description. Without them,
+//     // `pmcal urdf` says that the mechanism does not describe its URDF.
+//     static UrdfGeometry Urdf(const double* xi, const double* X);
+//     static void FromUrdf(const UrdfGeometry& urdf, double* xi);
 //   };
 //
 // Wrap it as `KernelModel<MyKernel>` and export it with PMCAL_MECHANISM_PLUGIN.
@@ -72,6 +78,13 @@ concept MechanismKernel =
       { K::RodRadius(in, 0) } -> std::convertible_to<double>;
     };
 
+/// The optional URDF part of a kernel (see above).
+template <class K>
+concept DescribesUrdf = requires(const double* in, double* out, const UrdfGeometry& urdf) {
+  { K::Urdf(in, in) } -> std::convertible_to<UrdfGeometry>;
+  K::FromUrdf(urdf, out);
+};
+
 namespace internal {
 /// Generic DKM: Newton on the pose coordinates with step halving; throws when it
 /// does not converge. Used when a kernel has no Dkm of its own.
@@ -86,12 +99,16 @@ void check_joint_limits(const MechanismModel& model, const Eigen::VectorXd& q,
                         const Eigen::VectorXd* X);
 [[noreturn]] void throw_no_assembly(const MechanismModel& model, const Eigen::VectorXd& q,
                                     const char* why);
+[[noreturn]] void throw_no_urdf(const MechanismModel& model);
 }  // namespace internal
 
 template <MechanismKernel K>
 class KernelModel final : public MechanismModel {
  public:
   static constexpr int n = K::kActuators, m = K::kPoseDim, p = K::kParams, r = K::kRods;
+  static_assert(DescribesUrdf<K> || (
+                                        !requires { &K::Urdf; } && !requires { &K::FromUrdf; }),
+                "a kernel describes its URDF with both Urdf and FromUrdf, or with neither");
 
   KernelModel()
       : name_(K::Name()), pose_names_(K::PoseNames()), info_(K::Parameters()),
@@ -211,8 +228,9 @@ class KernelModel final : public MechanismModel {
     return rods;
   }
 
-  Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi,
-                                 const Eigen::VectorXd& X) const override {
+  Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                                 Eigen::MatrixXd* dtwist_dX = nullptr,
+                                 Eigen::MatrixXd* dtwist_dxi = nullptr) const override {
     check_xi_X(xi, X);
     Eigen::Vector3d p_BE;
     Eigen::Matrix3d R_BE;
@@ -220,6 +238,26 @@ class KernelModel final : public MechanismModel {
     Eigen::Isometry3d X_BE = Eigen::Isometry3d::Identity();
     X_BE.linear() = R_BE;
     X_BE.translation() = p_BE;
+    if (dtwist_dX || dtwist_dxi) {
+      using Jet = ceres::Jet<double, p + m>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, m> X_j = seed_jets<Jet, m>(X, p);
+      std::array<Jet, 3> p_j;
+      std::array<Jet, 9> R_j;
+      K::EndEffector(xi_j.data(), X_j.data(), p_j.data(), R_j.data());
+      // dw = vee(dR R^T): the rotation's derivative, brought to the left.
+      Eigen::Matrix<double, 6, p + m> D;
+      for (int k = 0; k < 3; ++k) D.row(k) = p_j[k].v.transpose();
+      Eigen::Matrix<double, 9, p + m> dR;
+      for (int k = 0; k < 9; ++k) dR.row(k) = R_j[k].v.transpose();
+      for (int c = 0; c < p + m; ++c) {
+        const Eigen::Matrix3d Rdot = Eigen::Map<const Eigen::Matrix3d>(dR.col(c).data());
+        const Eigen::Matrix3d W = Rdot * R_BE.transpose();
+        D.col(c).template tail<3>() = Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0));
+      }
+      if (dtwist_dxi) *dtwist_dxi = D.template leftCols<p>();
+      if (dtwist_dX) *dtwist_dX = D.template rightCols<m>();
+    }
     return X_BE;
   }
 
@@ -296,6 +334,32 @@ class KernelModel final : public MechanismModel {
     } else {
       throw InputError(fmt::format(
           "mechanism '{}' cannot write its Jacobian from leg directions alone", name_));
+    }
+  }
+
+  bool describes_urdf() const override { return DescribesUrdf<K>; }
+
+  UrdfGeometry urdf_geometry(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const override {
+    if constexpr (DescribesUrdf<K>) {
+      check_xi_X(xi, X);
+      return K::Urdf(xi.data(), X.data());
+    } else {
+      internal::throw_no_urdf(*this);
+    }
+  }
+
+  Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const override {
+    if constexpr (DescribesUrdf<K>) {
+      PMCAL_THROW_UNLESS(static_cast<int>(urdf.legs.size()) == n, InputError,
+                         "a URDF description of '{}' needs {} legs, it has {}", name_, n,
+                         urdf.legs.size());
+      // NaN until set: a parameter the kernel forgets to read is reported, not zero.
+      Eigen::VectorXd xi = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::quiet_NaN());
+      K::FromUrdf(urdf, xi.data());
+      internal::check_vector(*this, xi, p, "geometry", nullptr);
+      return xi;
+    } else {
+      internal::throw_no_urdf(*this);
     }
   }
 

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "pmcal/parameters.hpp"
+#include "pmcal/urdf_geometry.hpp"
 
 namespace pmcal {
 
@@ -78,8 +79,11 @@ class MechanismModel {
                                 std::vector<RodJacobians>* jacobians = nullptr) const = 0;
 
   /// X_BE: pose of the end-effector frame E in the base frame B.
-  virtual Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi,
-                                         const Eigen::VectorXd& X) const = 0;
+  /// dtwist_dX (6 x m) and dtwist_dxi (6 x p) are the derivatives of its twist
+  /// (dp, dw) for the perturbation p <- p + dp, R <- exp([dw]x) R.
+  virtual Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                                         Eigen::MatrixXd* dtwist_dX = nullptr,
+                                         Eigen::MatrixXd* dtwist_dxi = nullptr) const = 0;
 
   /// X from the end-effector frame X_BE (the inverse of end_effector()), for
   /// measured frames: components the model cannot produce (an I4's tilt) are
@@ -98,6 +102,16 @@ class MechanismModel {
   virtual Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,
                                                    const std::vector<Eigen::Vector3d>& u_B,
                                                    Eigen::MatrixXd* dJ_du = nullptr) const = 0;
+
+  /// Whether the mechanism describes how its geometry maps onto a URDF (docs/urdf.md).
+  /// If it does not, the two functions below throw Error saying so.
+  virtual bool describes_urdf() const = 0;
+  /// The URDF description of geometry xi drawn at pose X (X only moves the parts in E).
+  virtual UrdfGeometry urdf_geometry(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const = 0;
+  /// The geometry a URDF description stands for, each parameter read from one place:
+  /// the inverse of urdf_geometry. It does not check that the rest of the description
+  /// agrees; import_urdf (pmcal/urdf.hpp) does, by describing the result again.
+  virtual Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const = 0;
 
   /// The nominal geometry, with the default fixed/free flags.
   ParameterSet nominal() const { return ParameterSet(name(), parameter_info()); }

@@ -1,0 +1,54 @@
+// What a calibration consumes: encoder values and, per image, the board pose and
+// the rods' axis lines, all measured in the camera frame C.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace pmcal {
+
+/// Pose of the calibration board (target frame T) in the camera frame, with the
+/// standard deviations of its twist: X_CT <- (p + dp, exp([dw]x) R), twist (dp, dw).
+struct BoardObservation {
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+  Eigen::Matrix<double, 6, 1> sigma = Eigen::Matrix<double, 6, 1>::Constant(1e-3);
+};
+
+/// Axis line of one rod (index into MechanismModel::legs()), in the camera frame:
+/// unit direction u (from the base-side joint A to the platform-side joint B) and,
+/// when the rod radius made it measurable, the moment m = p x u of any point p on it.
+struct RodObservation {
+  int rod = 0;
+  Eigen::Vector3d u_C = Eigen::Vector3d::UnitX();
+  std::optional<Eigen::Vector3d> m_C;
+  double sigma_u = 1e-3;  ///< rad, per direction component orthogonal to u
+  double sigma_m = 1e-3;  ///< m, per moment component
+};
+
+/// Everything recorded at one configuration of the robot (one image).
+struct Sample {
+  std::string image;  ///< identifier of the image (file name or index)
+  std::string set;    ///< pose set: base_rotation, base_translation, identification, validation, line, ...
+  Eigen::VectorXd q;  ///< encoder values
+  std::optional<BoardObservation> board;
+  std::vector<RodObservation> rods;
+};
+
+/// Pose-set labels that pmcal's methods read.
+namespace sets {
+inline constexpr std::string_view kBaseRotation = "base_rotation";        ///< pure end-effector rotations
+inline constexpr std::string_view kBaseTranslation = "base_translation";  ///< equal actuator displacements
+inline constexpr std::string_view kIdentification = "identification";
+inline constexpr std::string_view kValidation = "validation";
+inline constexpr std::string_view kLine = "line";  ///< poses recorded along a straight line
+}  // namespace sets
+
+/// The samples of one pose set, in recording order.
+std::vector<const Sample*> select(const std::vector<Sample>& samples, std::string_view set);
+
+}  // namespace pmcal

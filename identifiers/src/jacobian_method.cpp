@@ -1,0 +1,182 @@
+#include "pmcal/jacobian_method.hpp"
+
+#include <map>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "pmcal/error.hpp"
+
+namespace pmcal {
+
+namespace {
+
+Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+void require_boards(const std::vector<const Sample*>& samples, const char* set) {
+  int boards = 0;
+  for (const Sample* s : samples) boards += s->board.has_value();
+  PMCAL_THROW_UNLESS(boards >= 2, InputError,
+                     "the base axes need at least two board poses in the '{}' set, got {}", set,
+                     boards);
+}
+
+}  // namespace
+
+BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& xi_nominal,
+                            const std::vector<const Sample*>& rotations,
+                            const std::vector<const Sample*>& translations,
+                            int rotation_coordinate) {
+  require_boards(rotations, "base_rotation");
+  require_boards(translations, "base_translation");
+  const PoseBox box = model.workspace_box();
+  const Eigen::VectorXd c = model.jacobian(xi_nominal, (box.lower + box.upper) / 2).col(rotation_coordinate);
+
+  // z_B: principal axis of the rotations between consecutive board poses,
+  // log(R_k R_k-1^T) = (theta_k - theta_k-1) z_B (consecutive, so that no step
+  // wraps past pi).
+  const Sample* previous = nullptr;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  std::vector<std::pair<Eigen::Vector3d, double>> axes;  // rotation vector, joint-space angle
+  for (const Sample* s : rotations) {
+    if (!s->board) continue;
+    if (previous) {
+      const Eigen::Vector3d w =
+          log_so3(s->board->X_CT.linear() * previous->board->X_CT.linear().transpose());
+      scatter += w * w.transpose();
+      axes.emplace_back(w, c.dot(s->q - previous->q));
+    }
+    previous = s;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  PMCAL_THROW_UNLESS(eig.eigenvalues()[2] > 1e-12, InputError,
+                     "the 'base_rotation' set does not rotate the board: z_B is undetermined");
+  Eigen::Vector3d z = eig.eigenvectors().col(2);
+  double sign = 0;
+  for (const auto& [w, dtheta] : axes) sign += w.dot(z) * dtheta;
+  if (sign < 0) z = -z;
+
+  // x_B: least-squares direction of board travel against the common actuator displacement.
+  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
+  double d_mean = 0;
+  std::vector<std::pair<Eigen::Vector3d, double>> travel;
+  for (const Sample* s : translations) {
+    if (!s->board) continue;
+    travel.emplace_back(s->board->X_CT.translation(), s->q.mean());
+    p_mean += travel.back().first;
+    d_mean += travel.back().second;
+  }
+  p_mean /= static_cast<double>(travel.size());
+  d_mean /= static_cast<double>(travel.size());
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  double dd = 0;
+  for (const auto& [p, d] : travel) {
+    x += (d - d_mean) * (p - p_mean);
+    dd += (d - d_mean) * (d - d_mean);
+  }
+  PMCAL_THROW_UNLESS(dd > 1e-12 && x.norm() > 1e-9, InputError,
+                     "the 'base_translation' set does not move the actuators: x_B is undetermined");
+  x.normalize();
+
+  BaseAxes out;
+  out.axes_angle_error = std::abs(std::asin(std::clamp(x.dot(z), -1.0, 1.0)));
+  x = (x - x.dot(z) * z).normalized();
+  out.R_CB.col(0) = x;
+  out.R_CB.col(1) = z.cross(x);
+  out.R_CB.col(2) = z;
+  return out;
+}
+
+std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
+                                                const Eigen::VectorXd& xi_nominal,
+                                                const BaseAxes& axes,
+                                                const std::vector<const Sample*>& samples) {
+  PMCAL_THROW_UNLESS(model.has_jacobian_from_directions(), InputError,
+                     "the Jacobian method needs a mechanism that writes its Jacobian from leg "
+                     "directions; '{}' does not",
+                     model.name());
+  const int n = model.num_actuators();
+  const PoseBox box = model.workspace_box();
+  const std::vector<Rod> rods = model.legs(xi_nominal, (box.lower + box.upper) / 2);
+  std::vector<MeasuredJacobian> out;
+  for (const Sample* s : samples) {
+    // Average the rods of each leg, in the base frame; the variance shrinks with their number.
+    std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
+    std::vector<double> inverse_variance(n, 0.0);
+    for (const RodObservation& r : s->rods) {
+      PMCAL_THROW_UNLESS(r.rod >= 0 && r.rod < static_cast<int>(rods.size()), InputError,
+                         "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s->image,
+                         r.rod, model.name(), rods.size());
+      const int leg = rods[r.rod].leg;
+      sum[leg] += axes.R_CB.transpose() * r.u_C;
+      inverse_variance[leg] += 1.0 / (r.sigma_u * r.sigma_u);
+    }
+    bool complete = true;
+    for (int i = 0; i < n; ++i) complete = complete && inverse_variance[i] > 0;
+    if (!complete) continue;  // a leg was not seen: no Jacobian from this image
+    std::vector<Eigen::Vector3d> u(n);
+    Eigen::MatrixXd cov_u = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+    for (int i = 0; i < n; ++i) {
+      u[i] = sum[i].normalized();
+      cov_u.block<3, 3>(3 * i, 3 * i) =
+          (Eigen::Matrix3d::Identity() - u[i] * u[i].transpose()) / inverse_variance[i];
+    }
+    Eigen::MatrixXd dJ_du;
+    const Eigen::MatrixXd J = model.jacobian_from_directions(xi_nominal, u, &dJ_du);
+    MeasuredJacobian m;
+    m.q = s->q;
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
+    for (int k = 0; k < dJ_du.rows(); ++k)
+      if (dJ_du.row(k).cwiseAbs().maxCoeff() > 0) m.entries.push_back(k);
+    m.J_image.resize(static_cast<Eigen::Index>(m.entries.size()));
+    Eigen::MatrixXd G(m.entries.size(), dJ_du.cols());
+    for (std::size_t e = 0; e < m.entries.size(); ++e) {
+      m.J_image[static_cast<Eigen::Index>(e)] = Jr.data()[m.entries[e]];
+      G.row(static_cast<Eigen::Index>(e)) = dJ_du.row(m.entries[e]);
+    }
+    const Eigen::MatrixXd cov = G * cov_u * G.transpose();
+    const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+    PMCAL_THROW_UNLESS(llt.info() == Eigen::Success, NumericalError,
+                       "image '{}': the covariance of the measured Jacobian is singular", s->image);
+    m.W = llt.matrixL().solve(Eigen::MatrixXd::Identity(cov.rows(), cov.cols()));
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+Eigen::VectorXd jacobian_residuals(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                   const MeasuredJacobian& measured, Eigen::MatrixXd* dr_dxi) {
+  Eigen::MatrixXd dX_dxi, dJ_dxi, dJ_dX;
+  const Eigen::VectorXd X = model.dkm(xi, measured.q, nullptr, dr_dxi ? &dX_dxi : nullptr);
+  const Eigen::MatrixXd J = model.jacobian(xi, X, dr_dxi ? &dJ_dxi : nullptr, dr_dxi ? &dJ_dX : nullptr);
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
+  const auto count = static_cast<Eigen::Index>(measured.entries.size());
+  Eigen::VectorXd e(count);
+  for (Eigen::Index i = 0; i < count; ++i) e[i] = Jr.data()[measured.entries[i]] - measured.J_image[i];
+  if (dr_dxi) {
+    // The model's J at fixed encoder values: dJ/dxi + dJ/dX dX/dxi.
+    const Eigen::MatrixXd total = dJ_dxi + dJ_dX * dX_dxi;
+    Eigen::MatrixXd rows(count, xi.size());
+    for (Eigen::Index i = 0; i < count; ++i) rows.row(i) = total.row(measured.entries[i]);
+    *dr_dxi = measured.W * rows;
+  }
+  return measured.W * e;
+}
+
+std::vector<ResidualBlock> jacobian_blocks(const MechanismModel& model,
+                                           std::vector<MeasuredJacobian> measured) {
+  std::vector<ResidualBlock> blocks;
+  for (MeasuredJacobian& m : measured)
+    blocks.push_back([&model, m = std::move(m)](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                                Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+      Eigen::VectorXd r = jacobian_residuals(model, xi, m, dr_dxi);
+      if (dr_dnu) dr_dnu->setZero(r.size(), nu.size());
+      return r;
+    });
+  return blocks;
+}
+
+}  // namespace pmcal

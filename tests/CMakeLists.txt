@@ -35,3 +35,5 @@ pmcal_add_test(test_jacobian_method SOURCES test_jacobian_method.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_dataset SOURCES test_dataset.cpp LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_validation SOURCES test_validation.cpp LIBS pmcal::identification pmcal::kernel_i4)
+pmcal_add_test(test_frame_terms SOURCES test_frame_terms.cpp
+  LIBS pmcal::identification pmcal::kernel_i4)

@@ -143,6 +143,13 @@ struct H4Kernel {
     X[3] = atan2(R_BE[1], R_BE[0]);
   }
 
+  /// A full end-effector turn is theta = 2 pi.
+  template <typename T>
+  static void PosePeriods(const T*, T* period) {
+    period[0] = period[1] = period[2] = T(0);
+    period[3] = T(2 * M_PI);
+  }
+
   static int RodLeg(int rod) { return rod / 2; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
 

@@ -144,6 +144,13 @@ struct I4Kernel {
     }
   }
 
+  /// A full end-effector turn is T = 2 pi r_pinion.
+  template <typename T>
+  static void PosePeriods(const T* xi, T* period) {
+    period[0] = period[1] = period[2] = T(0);
+    period[3] = T(2 * M_PI) * xi[R_PINION];
+  }
+
   static int RodLeg(int rod) { return rod / 2; }
   static double RodRadius(const double* xi, int) { return xi[ROD_RADIUS]; }
 

@@ -28,6 +28,8 @@
 //     // Optional: X from an end-effector frame (p, R column-major); default:
 //     // the pose is the position and the rotation vector of R.
 //     template <typename T> static void PoseFromEndEffector(const T* xi, const T* p, const T* R, T* X);
+//     // Optional: period of each pose coordinate, 0 if none (default: none).
+//     template <typename T> static void PosePeriods(const T* xi, T* period);
 //     // Optional: J from one unit leg direction per leg (3 n values, in R_B).
 //     template <typename T> static void JacobianFromDirections(const T* xi, const T* u, T* J);
 //     // Optional, both or neither: how the geometry maps onto a URDF (urdf_geometry.hpp,
@@ -297,6 +299,24 @@ class KernelModel final : public MechanismModel {
       }
     }
     return X;
+  }
+
+  Eigen::VectorXd pose_periods(const Eigen::VectorXd& xi,
+                               Eigen::MatrixXd* dperiod_dxi = nullptr) const override {
+    Eigen::VectorXd period = Eigen::VectorXd::Zero(m);
+    if (dperiod_dxi) dperiod_dxi->setZero(m, p);
+    if constexpr (requires { K::template PosePeriods<double>(nullptr, nullptr); }) {
+      internal::check_vector(*this, xi, p, "geometry", nullptr);
+      K::PosePeriods(xi.data(), period.data());
+      if (dperiod_dxi) {
+        using Jet = ceres::Jet<double, p>;
+        std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+        std::array<Jet, m> period_j;
+        K::PosePeriods(xi_j.data(), period_j.data());
+        for (int i = 0; i < m; ++i) dperiod_dxi->row(i) = period_j[i].v.transpose();
+      }
+    }
+    return period;
   }
 
   bool has_jacobian_from_directions() const override {

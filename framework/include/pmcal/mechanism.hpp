@@ -94,6 +94,12 @@ class MechanismModel {
                                                  Eigen::MatrixXd* dX_dtwist = nullptr,
                                                  Eigen::MatrixXd* dX_dxi = nullptr) const = 0;
 
+  /// Period of each pose coordinate (0 if not periodic): a full end-effector turn
+  /// (for the I4, 2 pi r_pinion in T). A frame gives X only up to these periods;
+  /// the joint values choose the turn. dperiod_dxi is m x p.
+  virtual Eigen::VectorXd pose_periods(const Eigen::VectorXd& xi,
+                                       Eigen::MatrixXd* dperiod_dxi = nullptr) const = 0;
+
   /// Whether the mechanism can write its Jacobian from measured leg directions
   /// alone (what the Jacobian method of Renaud et al. 2004 needs).
   virtual bool has_jacobian_from_directions() const = 0;

@@ -1,0 +1,47 @@
+// Error terms that compare the model with what the camera measures in its own
+// frame: the end-effector (IKM) term, residuals q_k - IKM(X_k, xi) with X_k from
+// the board pose (Renaud et al. 2003, the paper's reference [8]), and the legs
+// term, each rod's axis line against the model's. Both estimate the camera pose
+// X_CB and, for the board, its offset X_ET with the geometry.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pmcal/identify.hpp"
+#include "pmcal/mechanism.hpp"
+#include "pmcal/observations.hpp"
+#include "pmcal/simulate.hpp"
+
+namespace pmcal {
+
+/// The nuisance unknowns of the frame terms: 12 values, small corrections of a
+/// reference setup, X_CB = (exp([w_c]x) R_CB0, p_CB0 + t_c) and
+/// X_ET = (exp([w_b]x) R_ET0, p_ET0 + t_b), in the order (w_c, t_c, w_b, t_b).
+struct FrameUnknowns {
+  Setup reference;
+  static std::vector<std::string> names();
+  Nuisance start() const { return {names(), Eigen::VectorXd::Zero(12)}; }
+  Setup at(const Eigen::VectorXd& nu) const;
+};
+
+/// A first estimate of the camera pose and the board offset from the board poses
+/// of `samples`, with the end-effector placed by the DKM of `xi`: rotation by
+/// Kabsch on the positions, then translations by linear least squares.
+Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
+                    const std::vector<const Sample*>& samples);
+
+/// One IKM block per sample with a board pose. Residuals: q_k - IKM(xi, X_k) and
+/// the part of the measured end-effector frame the model cannot reach (an I4's
+/// tilt), whitened by the covariance the board noise gives them at (xi, unknowns).
+std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                      const FrameUnknowns& unknowns,
+                                      const std::vector<const Sample*>& samples);
+
+/// One legs block per observed rod: the predicted
+/// direction's components orthogonal to the measured one over sigma_u, and when
+/// measured, the moment difference over sigma_m.
+std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
+                                      const std::vector<const Sample*>& samples);
+
+}  // namespace pmcal

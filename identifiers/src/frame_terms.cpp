@@ -1,0 +1,335 @@
+#include "pmcal/frame_terms.hpp"
+
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include "pmcal/error.hpp"
+
+namespace pmcal {
+
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d R;
+  ceres::AngleAxisToRotationMatrix(w.data(), R.data());
+  return R;
+}
+
+Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
+  Eigen::Vector3d w;
+  ceres::RotationMatrixToAngleAxis(R.data(), w.data());
+  return w;
+}
+
+/// Inverse of the left Jacobian of SO(3): d log(exp(a) exp(e)) / da at a = 0.
+Eigen::Matrix3d left_jacobian_inverse(const Eigen::Vector3d& e) {
+  const double theta = e.norm();
+  const Eigen::Matrix3d K = skew(e);
+  if (theta < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * K + K * K / 12.0;
+  const double c = 1.0 / (theta * theta) - (1 + std::cos(theta)) / (2 * theta * std::sin(theta));
+  return Eigen::Matrix3d::Identity() - 0.5 * K + c * K * K;
+}
+
+template <typename T>
+using Matrix3 = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using Vector3 = Eigen::Matrix<T, 3, 1>;
+
+template <typename T>
+Matrix3<T> exp_so3(const Vector3<T>& w) {
+  Matrix3<T> R;
+  ceres::AngleAxisToRotationMatrix(w.data(), R.data());
+  return R;
+}
+
+/// Twist derivative (dp, dw) of a frame (p, R) of Jets: dw = vee(dR R^T).
+template <int N>
+Eigen::Matrix<double, 6, N> twist_derivative(const Vector3<ceres::Jet<double, N>>& p,
+                                             const Matrix3<ceres::Jet<double, N>>& R) {
+  Eigen::Matrix<double, 6, N> D;
+  Eigen::Matrix3d R0;
+  for (int i = 0; i < 3; ++i) {
+    D.row(i) = p[i].v.transpose();
+    for (int j = 0; j < 3; ++j) R0(i, j) = R(i, j).a;
+  }
+  for (int k = 0; k < N; ++k) {
+    Eigen::Matrix3d Rdot;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Rdot(i, j) = R(i, j).v[k];
+    const Eigen::Matrix3d W = Rdot * R0.transpose();
+    D.col(k).template tail<3>() = Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0));
+  }
+  return D;
+}
+
+/// Whitening W (rows: informative directions) for residuals of covariance G S G^T.
+Eigen::MatrixXd whitening(const Eigen::MatrixXd& G, const Eigen::VectorXd& sigma) {
+  const Eigen::MatrixXd cov = G * sigma.cwiseAbs2().asDiagonal() * G.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
+  const double top = eig.eigenvalues().maxCoeff();
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < cov.rows(); ++i)
+    if (eig.eigenvalues()[i] > 1e-10 * top) keep.push_back(i);
+  Eigen::MatrixXd W(static_cast<Eigen::Index>(keep.size()), cov.rows());
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    W.row(static_cast<Eigen::Index>(k)) =
+        eig.eigenvectors().col(keep[k]).transpose() / std::sqrt(eig.eigenvalues()[keep[k]]);
+  return W;
+}
+
+/// The IKM term's raw residuals [q - IKM(xi, X); p_BE - p_model; log(R_BE R_model^T)]
+/// and their Jacobians over xi, the 12 unknowns and the 6 board-noise twists.
+struct IkmEvaluation {
+  Eigen::VectorXd raw;
+  Eigen::MatrixXd d_xi, d_nu, d_noise;
+};
+
+IkmEvaluation evaluate_ikm(const MechanismModel& model, const Eigen::VectorXd& xi,
+                           const Eigen::VectorXd& nu, const Setup& ref, const Sample& s,
+                           bool derivatives) {
+  using Jet = ceres::Jet<double, 18>;  // unknowns (12), then the board twist noise (6)
+  Eigen::Matrix<Jet, 18, 1> v;
+  for (int k = 0; k < 12; ++k) v[k] = Jet(nu[k], k);
+  for (int k = 0; k < 6; ++k) v[12 + k] = Jet(0.0, 12 + k);
+  const Matrix3<Jet> R_CB = exp_so3<Jet>(v.segment<3>(0)) * ref.X_CB.linear().cast<Jet>();
+  const Vector3<Jet> p_CB = ref.X_CB.translation().cast<Jet>() + v.segment<3>(3);
+  const Matrix3<Jet> R_ET = exp_so3<Jet>(v.segment<3>(6)) * ref.X_ET.linear().cast<Jet>();
+  const Vector3<Jet> p_ET = ref.X_ET.translation().cast<Jet>() + v.segment<3>(9);
+  const Matrix3<Jet> R_CT = exp_so3<Jet>(v.segment<3>(15)) * s.board->X_CT.linear().cast<Jet>();
+  const Vector3<Jet> p_CT = s.board->X_CT.translation().cast<Jet>() + v.segment<3>(12);
+  // X_BE = X_CB^-1 X_CT X_ET^-1.
+  const Matrix3<Jet> R_BE = R_CB.transpose() * R_CT * R_ET.transpose();
+  const Vector3<Jet> p_BE = R_CB.transpose() * (p_CT - p_CB) - R_BE * p_ET;
+  const Eigen::Matrix<double, 6, 18> D = twist_derivative<18>(p_BE, R_BE);
+
+  Eigen::Isometry3d X_BE = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    X_BE.translation()[i] = p_BE[i].a;
+    for (int j = 0; j < 3; ++j) X_BE.linear()(i, j) = R_BE(i, j).a;
+  }
+  Eigen::MatrixXd dX_dtw, dX_dxi, dq_dxi, dm_dX, dm_dxi;
+  Eigen::VectorXd X = model.pose_from_end_effector(xi, X_BE, &dX_dtw, &dX_dxi);
+  // The frame gives periodic coordinates up to a turn; the joint values choose it.
+  Eigen::MatrixXd dperiod_dxi;
+  const Eigen::VectorXd period = model.pose_periods(xi, &dperiod_dxi);
+  if (period.cwiseAbs().maxCoeff() > 0) {
+    const Eigen::VectorXd X_q = model.dkm(xi, s.q, &X);
+    for (Eigen::Index j = 0; j < X.size(); ++j) {
+      if (period[j] <= 0) continue;
+      const double turns = std::round((X_q[j] - X[j]) / period[j]);
+      X[j] += turns * period[j];
+      dX_dxi.row(j) += turns * dperiod_dxi.row(j);
+    }
+  }
+  const Eigen::VectorXd q = model.ikm(xi, X, derivatives ? &dq_dxi : nullptr);
+  const Eigen::Isometry3d X_model = model.end_effector(xi, X, &dm_dX, &dm_dxi);
+  const int n = model.num_actuators();
+  IkmEvaluation out;
+  out.raw.resize(n + 6);
+  const Eigen::Vector3d e_w = log_so3(X_BE.linear() * X_model.linear().transpose());
+  out.raw << s.q - q, X_BE.translation() - X_model.translation(), e_w;
+  if (!derivatives) return out;
+
+  const Eigen::MatrixXd J = model.jacobian(xi, X);
+  const Eigen::Matrix3d Jl_inv = left_jacobian_inverse(e_w), Jr_inv = left_jacobian_inverse(-e_w);
+  // Raw residuals against a twist of X_BE, and against the geometry; the model's
+  // frame follows X, so it moves with both.
+  const Eigen::MatrixXd dmodel_dtw = dm_dX * dX_dtw;
+  const Eigen::MatrixXd dmodel_dxi = dm_dxi + dm_dX * dX_dxi;
+  Eigen::MatrixXd d_tw(n + 6, 6), d_xi(n + 6, xi.size());
+  d_tw.topRows(n) = -J * dX_dtw;
+  d_tw.middleRows(n, 3) = -dmodel_dtw.topRows(3);
+  d_tw.block(n, 0, 3, 3) += Eigen::Matrix3d::Identity();
+  d_tw.bottomRows(3) = -Jr_inv * dmodel_dtw.bottomRows(3);
+  d_tw.block(n + 3, 3, 3, 3) += Jl_inv;
+  d_xi.topRows(n) = -(dq_dxi + J * dX_dxi);
+  d_xi.middleRows(n, 3) = -dmodel_dxi.topRows(3);
+  d_xi.bottomRows(3) = -Jr_inv * dmodel_dxi.bottomRows(3);
+  out.d_xi = d_xi;
+  out.d_nu = d_tw * D.leftCols<12>();
+  out.d_noise = d_tw * D.rightCols<6>();
+  return out;
+}
+
+Eigen::Matrix<double, 6, 1> board_sigma(const BoardObservation& board) {
+  // BoardObservation::sigma is (position, angle); the Jet order above is (dp, dw) too.
+  return board.sigma;
+}
+
+}  // namespace
+
+std::vector<std::string> FrameUnknowns::names() {
+  return {"camera_wx", "camera_wy", "camera_wz", "camera_tx", "camera_ty", "camera_tz",
+          "board_wx",  "board_wy",  "board_wz",  "board_tx",  "board_ty",  "board_tz"};
+}
+
+Setup FrameUnknowns::at(const Eigen::VectorXd& nu) const {
+  Setup s = reference;
+  s.X_CB.linear() = exp_so3(Eigen::Vector3d(nu.segment<3>(0))) * reference.X_CB.linear();
+  s.X_CB.translation() += nu.segment<3>(3);
+  s.X_ET.linear() = exp_so3(Eigen::Vector3d(nu.segment<3>(6))) * reference.X_ET.linear();
+  s.X_ET.translation() += nu.segment<3>(9);
+  return s;
+}
+
+Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
+                    const std::vector<const Sample*>& samples) {
+  std::vector<Eigen::Isometry3d> X_BE, X_CT;
+  for (const Sample* s : samples) {
+    if (!s->board) continue;
+    X_BE.push_back(model.end_effector(xi, model.dkm(xi, s->q)));
+    X_CT.push_back(s->board->X_CT);
+  }
+  const auto count = static_cast<Eigen::Index>(X_BE.size());
+  PMCAL_THROW_UNLESS(count >= 3, InputError,
+                     "locating the camera needs at least 3 board poses, got {}", count);
+  Setup setup;
+  Eigen::Vector3d p_ET = Eigen::Vector3d::Zero();
+  for (int pass = 0; pass < 3; ++pass) {
+    // Rotation: Kabsch between the board origins predicted in R_B and measured in R_C.
+    std::vector<Eigen::Vector3d> P(count), Q(count);
+    Eigen::Vector3d P_mean = Eigen::Vector3d::Zero(), Q_mean = Eigen::Vector3d::Zero();
+    for (Eigen::Index k = 0; k < count; ++k) {
+      P[k] = X_BE[k] * p_ET;
+      Q[k] = X_CT[k].translation();
+      P_mean += P[k] / count;
+      Q_mean += Q[k] / count;
+    }
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (Eigen::Index k = 0; k < count; ++k) H += (P[k] - P_mean) * (Q[k] - Q_mean).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    S(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+    const Eigen::Matrix3d R_CB = svd.matrixV() * S * svd.matrixU().transpose();
+    // Translations: p_CT_k = R_CB (p_BE_k + R_BE_k p_ET) + p_CB, linear in (p_CB, p_ET).
+    Eigen::MatrixXd A(3 * count, 6);
+    Eigen::VectorXd b(3 * count);
+    for (Eigen::Index k = 0; k < count; ++k) {
+      A.block(3 * k, 0, 3, 3).setIdentity();
+      A.block(3 * k, 3, 3, 3) = R_CB * X_BE[k].linear();
+      b.segment<3>(3 * k) = Q[k] - R_CB * X_BE[k].translation();
+    }
+    // Minimum-norm solution: a board offset along a fixed rotation axis and the
+    // camera position along it are one unknown (for an I4, both along z_B).
+    Eigen::JacobiSVD<Eigen::MatrixXd> lsq(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    lsq.setThreshold(1e-6);
+    const Eigen::VectorXd x = lsq.solve(b);
+    p_ET = x.tail<3>();
+    setup.X_CB.linear() = R_CB;
+    setup.X_CB.translation() = x.head<3>();
+  }
+  // Board orientation: chordal mean of R_ET_k = R_BE_k^T R_CB^T R_CT_k.
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (Eigen::Index k = 0; k < count; ++k)
+    sum += X_BE[k].linear().transpose() * setup.X_CB.linear().transpose() * X_CT[k].linear();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  S(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  setup.X_ET.linear() = svd.matrixU() * S * svd.matrixV().transpose();
+  setup.X_ET.translation() = p_ET;
+  return setup;
+}
+
+std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                      const FrameUnknowns& unknowns,
+                                      const std::vector<const Sample*>& samples) {
+  std::vector<ResidualBlock> blocks;
+  const Eigen::VectorXd nu0 = Eigen::VectorXd::Zero(12);
+  for (const Sample* s : samples) {
+    if (!s->board) continue;
+    // Weights fixed at the start point: the covariance the board noise gives the residuals.
+    const IkmEvaluation start = evaluate_ikm(model, xi, nu0, unknowns.reference, *s, true);
+    const Eigen::MatrixXd W = whitening(start.d_noise, board_sigma(*s->board));
+    blocks.push_back([&model, ref = unknowns.reference, sample = *s, W](
+                         const Eigen::VectorXd& x, const Eigen::VectorXd& nu,
+                         Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+      const IkmEvaluation e = evaluate_ikm(model, x, nu, ref, sample, dr_dxi || dr_dnu);
+      if (dr_dxi) *dr_dxi = W * e.d_xi;
+      if (dr_dnu) *dr_dnu = W * e.d_nu;
+      return Eigen::VectorXd(W * e.raw);
+    });
+  }
+  return blocks;
+}
+
+namespace {
+
+/// One rod's residuals against the camera unknowns (6) and its ends A, B in R_B (6).
+struct RodEvaluation {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd d_camera, d_ends;
+};
+
+RodEvaluation evaluate_rod(const Setup& ref, const Eigen::VectorXd& nu, const Eigen::Vector3d& A_B,
+                           const Eigen::Vector3d& B_B, const RodObservation& obs) {
+  using Jet = ceres::Jet<double, 12>;
+  Eigen::Matrix<Jet, 12, 1> v;
+  for (int k = 0; k < 6; ++k) v[k] = Jet(nu[k], k);
+  for (int k = 0; k < 3; ++k) {
+    v[6 + k] = Jet(A_B[k], 6 + k);
+    v[9 + k] = Jet(B_B[k], 9 + k);
+  }
+  const Matrix3<Jet> R_CB = exp_so3<Jet>(v.segment<3>(0)) * ref.X_CB.linear().cast<Jet>();
+  const Vector3<Jet> p_CB = ref.X_CB.translation().cast<Jet>() + v.segment<3>(3);
+  const Vector3<Jet> A_C = R_CB * v.segment<3>(6) + p_CB;
+  const Vector3<Jet> B_C = R_CB * v.segment<3>(9) + p_CB;
+  const Vector3<Jet> u = (B_C - A_C).normalized();
+  // Two directions orthogonal to the measured u span the direction error.
+  const Eigen::Vector3d e1 = obs.u_C.unitOrthogonal(), e2 = obs.u_C.cross(e1);
+  std::vector<Jet> r = {u.dot(e1.cast<Jet>()) / obs.sigma_u, u.dot(e2.cast<Jet>()) / obs.sigma_u};
+  if (obs.m_C) {
+    const Vector3<Jet> m = A_C.cross(u);
+    for (int k = 0; k < 3; ++k) r.push_back((m[k] - (*obs.m_C)[k]) / obs.sigma_m);
+  }
+  RodEvaluation out;
+  out.r.resize(static_cast<Eigen::Index>(r.size()));
+  out.d_camera.resize(out.r.size(), 6);
+  out.d_ends.resize(out.r.size(), 6);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    out.r[static_cast<Eigen::Index>(i)] = r[i].a;
+    out.d_camera.row(static_cast<Eigen::Index>(i)) = r[i].v.head<6>().transpose();
+    out.d_ends.row(static_cast<Eigen::Index>(i)) = r[i].v.tail<6>().transpose();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
+                                      const std::vector<const Sample*>& samples) {
+  // One block per rod, so that a robust loss can reject one bad rod, not its image.
+  std::vector<ResidualBlock> blocks;
+  for (const Sample* s : samples)
+    for (const RodObservation& obs : s->rods)
+      blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs](
+                           const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                           Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+        const bool derivatives = dr_dxi || dr_dnu;
+        Eigen::MatrixXd dX_dxi;
+        const Eigen::VectorXd X = model.dkm(xi, q, nullptr, derivatives ? &dX_dxi : nullptr);
+        std::vector<RodJacobians> jac;
+        const std::vector<Rod> rods = model.legs(xi, X, derivatives ? &jac : nullptr);
+        PMCAL_THROW_UNLESS(obs.rod >= 0 && obs.rod < static_cast<int>(rods.size()), InputError,
+                           "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", image,
+                           obs.rod, model.name(), rods.size());
+        const RodEvaluation e = evaluate_rod(ref, nu, rods[obs.rod].A, rods[obs.rod].B, obs);
+        if (dr_dxi)  // the rod's ends at fixed encoder values: d/dxi + d/dX dX/dxi
+          *dr_dxi = e.d_ends * (jac[obs.rod].dAB_dxi + jac[obs.rod].dAB_dX * dX_dxi);
+        if (dr_dnu) {
+          dr_dnu->setZero(e.r.size(), nu.size());
+          dr_dnu->leftCols(6) = e.d_camera;
+        }
+        return e.r;
+      });
+  return blocks;
+}
+
+}  // namespace pmcal

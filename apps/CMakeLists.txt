@@ -1,5 +1,5 @@
 add_executable(pmcal main.cpp eval_command.cpp plugins_command.cpp urdf_command.cpp
-                     identifiability_command.cpp)
+                     identifiability_command.cpp calibrate_command.cpp)
 target_link_libraries(pmcal PRIVATE pmcal::framework pmcal::plugins pmcal::identification CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(pmcal PRIVATE PMCAL_VERSION="${PROJECT_VERSION}")

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add(pmcal::cli::add_eval_command(app, globals));
   add(pmcal::cli::add_urdf_command(app, globals));
   add(pmcal::cli::add_identifiability_command(app, globals));
+  add(pmcal::cli::add_calibrate_command(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -8,7 +8,8 @@ set(PMCAL_IDENTIFICATION_SOURCES
   src/identify.cpp
   src/jacobian_method.cpp
   src/simulate.cpp
-  src/frame_terms.cpp)
+  src/frame_terms.cpp
+  src/calibrate.cpp)
 
 add_library(pmcal_identification SHARED ${PMCAL_IDENTIFICATION_SOURCES})
 add_library(pmcal::identification ALIAS pmcal_identification)

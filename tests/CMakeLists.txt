@@ -37,3 +37,6 @@ pmcal_add_test(test_dataset SOURCES test_dataset.cpp LIBS pmcal::identification 
 pmcal_add_test(test_validation SOURCES test_validation.cpp LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_frame_terms SOURCES test_frame_terms.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
+pmcal_add_test(test_calibrate SOURCES test_calibrate.cpp
+  LIBS pmcal::identification pmcal::kernel_i4)
+add_dependencies(test_calibrate pmcal pmcal_mechanism_i4)

@@ -117,9 +117,12 @@ TEST_CASE("Noise-free data: IKM, legs and joint estimation recover the identifia
     for (auto& part : parts) all.insert(all.end(), part.begin(), part.end());
     return all;
   };
-  const auto joint = concat({ikm, legs, jac}), joint_a = concat({ikm_a, legs_a, jac});
+  // Every measurement once: boards through the IKM term, rods through the legs term.
+  const auto joint = concat({ikm, legs}), joint_a = concat({ikm_a, legs_a});
+  const auto mixture = concat({ikm, jac}), mixture_a = concat({ikm_a, jac});
   struct Case { const char* name; const std::vector<ResidualBlock>* blocks; const std::vector<ResidualBlock>* analysis; };
-  for (const Case& c : {Case{"ikm", &ikm, &ikm_a}, Case{"legs", &legs, &legs_a}, Case{"joint", &joint, &joint_a}}) {
+  for (const Case& c : {Case{"ikm", &ikm, &ikm_a}, Case{"legs", &legs, &legs_a}, Case{"joint", &joint, &joint_a},
+                      Case{"ikm + jacobian", &mixture, &mixture_a}}) {
     const char* name = c.name;
     INFO("method " << name);
     const Identification r = identify(kModel.nominal(), *c.blocks, 20, {}, p.unknowns.start(), c.analysis);

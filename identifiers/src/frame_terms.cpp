@@ -286,8 +286,12 @@ RodEvaluation evaluate_rod(const Setup& ref, const Eigen::VectorXd& nu, const Ei
   const Eigen::Vector3d e1 = obs.u_C.unitOrthogonal(), e2 = obs.u_C.cross(e1);
   std::vector<Jet> r = {u.dot(e1.cast<Jet>()) / obs.sigma_u, u.dot(e2.cast<Jet>()) / obs.sigma_u};
   if (obs.m_C) {
-    const Vector3<Jet> m = A_C.cross(u);
-    for (int k = 0; k < 3; ++k) r.push_back((m[k] - (*obs.m_C)[k]) / obs.sigma_m);
+    // Offset of the measured line's point nearest the camera centre from the predicted line.
+    const Eigen::Vector3d p_obs = obs.u_C.cross(*obs.m_C);
+    const Vector3<Jet> d = p_obs.cast<Jet>() - A_C;
+    const Vector3<Jet> offset = d - d.dot(u) * u;
+    r.push_back(offset.dot(e1.cast<Jet>()) / obs.sigma_m);
+    r.push_back(offset.dot(e2.cast<Jet>()) / obs.sigma_m);
   }
   RodEvaluation out;
   out.r.resize(static_cast<Eigen::Index>(r.size()));

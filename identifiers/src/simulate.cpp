@@ -71,12 +71,16 @@ void add_noise(Sample& sample, const NoiseLevels& noise, std::mt19937_64& rng) {
     X_CT.linear() = exp_so3(draw(noise.board_angle)) * Eigen::Matrix3d(X_CT.linear());
   }
   for (RodObservation& rod : sample.rods) {
-    // Tilt u by a small rotation orthogonal to it; keep the line through the same point.
-    const Eigen::Vector3d p_C = rod.m_C ? Eigen::Vector3d(rod.u_C.cross(*rod.m_C)) : Eigen::Vector3d::Zero();
-    Eigen::Vector3d w = draw(noise.leg_direction);
-    w -= w.dot(rod.u_C) * rod.u_C;
-    rod.u_C = (exp_so3(w) * rod.u_C).normalized();
-    if (rod.m_C) rod.m_C = p_C.cross(rod.u_C) + draw(noise.leg_moment);
+    // Move the line's point nearest the camera centre across the line, then tilt
+    // the line about it (the noise model of frame_terms.hpp).
+    const auto across = [&](double sigma) {
+      Eigen::Vector3d v = draw(sigma);
+      return Eigen::Vector3d(v - v.dot(rod.u_C) * rod.u_C);
+    };
+    const Eigen::Vector3d p_C = rod.m_C ? Eigen::Vector3d(rod.u_C.cross(*rod.m_C) + across(noise.leg_moment))
+                                        : Eigen::Vector3d::Zero();
+    rod.u_C = (exp_so3(across(noise.leg_direction)) * rod.u_C).normalized();
+    if (rod.m_C) rod.m_C = p_C.cross(rod.u_C);
   }
 }
 

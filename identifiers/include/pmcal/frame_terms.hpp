@@ -38,9 +38,10 @@ std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::
                                       const FrameUnknowns& unknowns,
                                       const std::vector<const Sample*>& samples);
 
-/// One legs block per observed rod: the predicted
-/// direction's components orthogonal to the measured one over sigma_u, and when
-/// measured, the moment difference over sigma_m.
+/// One legs block per observed rod: the predicted direction's components
+/// orthogonal to the measured one over sigma_u and, when the line's position was
+/// measured, the offset of its point nearest the camera centre from the predicted
+/// line over sigma_m.
 std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
                                       const std::vector<const Sample*>& samples);
 

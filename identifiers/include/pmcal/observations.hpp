@@ -27,7 +27,7 @@ struct RodObservation {
   Eigen::Vector3d u_C = Eigen::Vector3d::UnitX();
   std::optional<Eigen::Vector3d> m_C;
   double sigma_u = 1e-3;  ///< rad, per direction component orthogonal to u
-  double sigma_m = 1e-3;  ///< m, per moment component
+  double sigma_m = 1e-3;  ///< m: position of the line at its point nearest the camera centre, per axis
 };
 
 /// Everything recorded at one configuration of the robot (one image).

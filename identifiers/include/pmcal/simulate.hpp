@@ -23,7 +23,7 @@ struct NoiseLevels {
   double board_position = 0.0;  ///< m, per axis
   double board_angle = 0.0;     ///< rad, per axis
   double leg_direction = 0.0;   ///< rad, per axis orthogonal to the rod
-  double leg_moment = 0.0;      ///< m, per moment component
+  double leg_moment = 0.0;      ///< m: line position at its point nearest the camera, per axis
 };
 
 /// Noise-free observations at encoder values q: the board pose and every rod line.

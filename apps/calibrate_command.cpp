@@ -1,0 +1,150 @@
+#include <iostream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "commands.hpp"
+#include "pmcal/calibrate.hpp"
+#include "pmcal/dataset.hpp"
+#include "pmcal/error.hpp"
+#include "pmcal/io.hpp"
+#include "pmcal/urdf.hpp"
+
+namespace pmcal::cli {
+
+namespace {
+
+struct CalibrateOptions {
+  std::filesystem::path dataset, output = "result.yaml", geometry;
+  std::string method = "jacobian", robust;
+};
+
+IdentifyOptions parse_robust(const std::string& spec) {
+  IdentifyOptions options;
+  if (spec.empty()) return options;
+  const auto colon = spec.find(':');
+  options.robust_loss = spec.substr(0, colon);
+  if (colon != std::string::npos) {
+    try {
+      std::size_t used = 0;
+      options.robust_scale = std::stod(spec.substr(colon + 1), &used);
+      PMCAL_THROW_UNLESS(used == spec.size() - colon - 1 && options.robust_scale > 0, InputError, "");
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("--robust '{}': the scale after ':' must be a positive number", spec));
+    }
+  }
+  PMCAL_THROW_UNLESS(options.robust_loss == "huber" || options.robust_loss == "cauchy", InputError,
+                     "--robust '{}': expected huber:SCALE or cauchy:SCALE", spec);
+  return options;
+}
+
+std::string gaps_yaml(const char* key, const DisplacementGaps& g) {
+  return fmt::format("  {}: {{pairs: {}, mean: {}, rms: {}, max_abs: {}}}\n", key, g.stats.count,
+                     format_double(g.stats.mean), format_double(g.stats.rms), format_double(g.stats.max_abs));
+}
+
+/// The result file: every figure of the run, in SI units.
+std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
+                        const std::filesystem::path& dataset, const std::string& geometry_file) {
+  const Identification& id = r.identification;
+  std::string out = fmt::format("# pmcal calibrate: {} method on {}\nmechanism: {}\nmethod: {}\n",
+                                r.method, dataset.string(), model.name(), r.method);
+  out += fmt::format("dataset: {}\ngeometry: {}\nidentification_poses: {}\n", dataset.string(),
+                     geometry_file, r.poses);
+  out += "identified:  # the base parameters; the others keep their nominal values\n";
+  const Eigen::VectorXd sd = id.standard_deviations();
+  for (std::size_t i = 0; i < id.estimated.size(); ++i) {
+    const auto k = id.estimated[i];
+    out += fmt::format("  {}: {{value: {}, sd: {}, nominal: {}}}\n", id.geometry.info()[k].name,
+                       format_double(id.geometry.values()[static_cast<Eigen::Index>(k)]),
+                       format_double(sd[static_cast<Eigen::Index>(i)]), format_double(id.geometry.info()[k].nominal));
+  }
+  out += "combinations:  # identifiable: value and standard deviation\n";
+  for (const auto& c : id.combinations)
+    out += fmt::format("  - {{combination: \"{}\", value: {}, sd: {}}}\n", c.combination.text(),
+                       format_double(c.value), format_double(c.sd));
+  out += "unidentifiable:\n";
+  for (const auto& c : id.identifiability.unidentifiable) out += fmt::format("  - \"{}\"\n", c.text());
+  out += "correlation:\n";
+  const Eigen::MatrixXd corr = id.correlation();
+  for (Eigen::Index i = 0; i < corr.rows(); ++i) {
+    std::vector<std::string> row;
+    for (Eigen::Index j = 0; j < corr.cols(); ++j) row.push_back(fmt::format("{:.4f}", corr(i, j)));
+    out += fmt::format("  - [{}]\n", fmt::join(row, ", "));
+  }
+  const auto& o = id.identifiability.indices;
+  out += fmt::format("observability: {{O1: {}, O2: {}, O3: {}, O4: {}}}\n", format_double(o.O1),
+                     format_double(o.O2), format_double(o.O3), format_double(o.O4));
+  out += fmt::format("singular_values: [{}]\n", fmt::join(id.identifiability.singular_values, ", "));
+  out += fmt::format("residuals: {{count: {}, initial_cost: {}, final_cost: {}, variance_factor: {}, "
+                     "downweighted_blocks: {}}}\n",
+                     id.residuals, format_double(id.initial_cost), format_double(id.final_cost),
+                     format_double(id.variance_factor), id.downweighted.size());
+  if (r.axes) out += fmt::format("base_axes: {{axes_angle_error_rad: {}}}\n", format_double(r.axes->axes_angle_error));
+  if (r.gaps_identified.stats.count > 0) {
+    out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", r.validation_set);
+    out += gaps_yaml("nominal", r.gaps_nominal);
+    out += gaps_yaml("identified", r.gaps_identified);
+    if (r.line_identified)
+      out += fmt::format("  straightness: {{nominal_rms: {}, identified_rms: {}}}\n",
+                         format_double(r.line_nominal->rms), format_double(r.line_identified->rms));
+  }
+  out += fmt::format("solver: \"{}\"\n", id.solver_report);
+  return out;
+}
+
+}  // namespace
+
+Action add_calibrate_command(CLI::App& app, const Globals& globals) {
+  auto opt = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand("calibrate", "Identify a mechanism's geometry from a dataset");
+  cmd->add_option("dataset", opt->dataset, "Dataset directory (docs/dataset.md)")->required();
+  cmd->add_option("--method", opt->method, "jacobian, ikm, legs or joint")
+      ->check(CLI::IsMember(calibration_methods()));
+  cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
+  cmd->add_option("--geometry", opt->geometry,
+                  "Nominal geometry, YAML or URDF (default: the dataset's)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", opt->output, "Result file; the calibrated geometry goes beside it");
+  return [&globals, opt]() {
+    const IdentifyOptions options = parse_robust(opt->robust);
+    const std::string mechanism = read_dataset_mechanism(opt->dataset);
+    const auto model = globals.loader().load_mechanism(mechanism);
+    const Dataset data = read_dataset(opt->dataset, model->num_actuators());
+    const std::filesystem::path geometry_file = opt->geometry.empty() ? data.geometry_file : opt->geometry;
+    const bool from_urdf = geometry_file.extension() == ".urdf";
+    const ParameterSet nominal =
+        from_urdf ? import_urdf(*model, geometry_file) : load_geometry(*model, geometry_file);
+    const std::filesystem::path out_dir = opt->output.parent_path().empty() ? "." : opt->output.parent_path();
+    PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
+                       "output folder '{}' does not exist", out_dir.string());
+
+    const CalibrationReport report = calibrate(*model, nominal, data.samples, opt->method, options);
+
+    const std::filesystem::path geometry_out =
+        out_dir / (opt->output.stem().string() + "-geometry.yaml");
+    // Everything is formatted before the first file is written.
+    const std::string result = result_yaml(*model, report, opt->dataset, geometry_file.string());
+    const std::string calibrated = report.identification.geometry.to_yaml();
+    const std::string urdf = from_urdf ? urdf_string(*model, report.identification.geometry) : "";
+    write_file_atomically(opt->output, result);
+    write_file_atomically(geometry_out, calibrated);
+    if (from_urdf) write_file_atomically(out_dir / (opt->output.stem().string() + ".urdf"), urdf);
+
+    const Identification& id = report.identification;
+    std::cout << fmt::format("{}: {} method, {} identification poses, rank {} of {} free parameters\n",
+                             model->name(), report.method, report.poses, id.identifiability.rank,
+                             id.identifiability.parameters.size());
+    for (const auto& c : id.combinations)
+      std::cout << fmt::format("  {:<28} {:>12.6f} +- {:.6f}\n", c.combination.text(), c.value, c.sd);
+    if (report.gaps_identified.stats.count > 0)
+      std::cout << fmt::format("displacement gaps on '{}' (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
+                               report.validation_set, 1e3 * report.gaps_nominal.stats.rms,
+                               1e3 * report.gaps_identified.stats.rms);
+    std::cout << fmt::format("variance factor {:.3f}; wrote {} and {}\n", id.variance_factor,
+                             opt->output.string(), geometry_out.string());
+    return 0;
+  };
+}
+
+}  // namespace pmcal::cli

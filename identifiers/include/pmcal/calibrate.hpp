@@ -1,0 +1,44 @@
+// One calibration run on recorded samples: a method (or a mixture), the
+// identification, and its validation. What `pmcal calibrate` does to a dataset.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pmcal/frame_terms.hpp"
+#include "pmcal/identify.hpp"
+#include "pmcal/jacobian_method.hpp"
+#include "pmcal/validation.hpp"
+
+namespace pmcal {
+
+/// "jacobian" (eq. 8, with the base axes of step 1), "ikm" (end-effector
+/// observation), "legs" (leg observation) or "joint" (the board poses and the leg
+/// lines in one maximum-likelihood problem: the ikm and legs terms; the Jacobian
+/// term is left out of it because it reuses the leg directions, which would then
+/// count twice).
+const std::vector<std::string>& calibration_methods();
+
+struct CalibrationReport {
+  std::string method;
+  Identification identification;
+  std::optional<BaseAxes> axes;  ///< jacobian
+  Setup setup;                   ///< camera pose and board offset at the solution
+  int poses = 0;                 ///< identification poses used
+  /// Table II: displacement gaps with the nominal and the identified geometry, on
+  /// the validation set (the identification set if there is none).
+  std::string validation_set;
+  DisplacementGaps gaps_nominal, gaps_identified;
+  std::optional<Straightness> line_nominal, line_identified;  ///< Table III, if a line set exists
+};
+
+/// Calibrates `nominal`'s free parameters from `samples`. Before any long work,
+/// throws InputError when the samples lack what the method needs, and when the
+/// pose set identifies fewer combinations than 100 workspace poses would, naming
+/// the combinations it loses.
+CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
+                            const std::vector<Sample>& samples, const std::string& method,
+                            const IdentifyOptions& options = {});
+
+}  // namespace pmcal

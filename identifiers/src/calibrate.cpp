@@ -1,0 +1,129 @@
+#include "pmcal/calibrate.hpp"
+
+#include <random>
+
+#include <fmt/ranges.h>
+
+#include "pmcal/error.hpp"
+
+namespace pmcal {
+
+const std::vector<std::string>& calibration_methods() {
+  static const std::vector<std::string> methods = {"jacobian", "ikm", "legs", "joint"};
+  return methods;
+}
+
+namespace {
+
+std::vector<const Sample*> pointers(const std::vector<Sample>& samples) {
+  std::vector<const Sample*> out;
+  for (const Sample& s : samples) out.push_back(&s);
+  return out;
+}
+
+void append(std::vector<ResidualBlock>& to, const std::vector<ResidualBlock>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+/// The blocks of `method` over `samples`, with the frame terms linearised at `xi`.
+std::vector<ResidualBlock> blocks_for(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                      const std::string& method, const FrameUnknowns& unknowns,
+                                      const std::optional<BaseAxes>& axes,
+                                      const std::vector<const Sample*>& samples) {
+  std::vector<ResidualBlock> blocks;
+  if (axes) append(blocks, jacobian_blocks(model, measure_jacobians(model, xi, *axes, samples)));
+  if (method == "ikm" || method == "joint") append(blocks, ikm_blocks(model, xi, unknowns, samples));
+  if (method == "legs" || method == "joint") append(blocks, leg_blocks(model, unknowns, samples));
+  return blocks;
+}
+
+}  // namespace
+
+CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
+                            const std::vector<Sample>& samples, const std::string& method,
+                            const IdentifyOptions& options) {
+  const auto& methods = calibration_methods();
+  PMCAL_THROW_UNLESS(std::find(methods.begin(), methods.end(), method) != methods.end(), InputError,
+                     "unknown calibration method '{}' (expected {})", method, fmt::join(methods, ", "));
+  CalibrationReport report;
+  report.method = method;
+  const Eigen::VectorXd xi0 = nominal.values();
+  const std::vector<const Sample*> identification = select(samples, sets::kIdentification);
+  PMCAL_THROW_UNLESS(!identification.empty(), InputError,
+                     "no sample in the '{}' set: nothing to identify from", sets::kIdentification);
+  report.poses = static_cast<int>(identification.size());
+  int boards = 0, rods = 0;
+  for (const Sample* s : identification) {
+    boards += s->board.has_value();
+    rods += static_cast<int>(s->rods.size());
+  }
+  const bool uses_boards = method == "ikm" || method == "joint";
+  const bool uses_rods = method != "ikm";
+  PMCAL_THROW_UNLESS(!uses_boards || boards >= 3, InputError,
+                     "the '{}' method needs board poses in the identification set, found {}", method, boards);
+  PMCAL_THROW_UNLESS(!uses_rods || rods > 0, InputError,
+                     "the '{}' method needs leg lines in the identification set, found none", method);
+
+  // Step 1 of the Jacobian method; the camera and board as first seen with the nominal geometry.
+  if (method == "jacobian")
+    report.axes = estimate_base_axes(model, xi0, select(samples, sets::kBaseRotation),
+                                     select(samples, sets::kBaseTranslation), model.pose_dim() - 1);
+  FrameUnknowns unknowns;
+  if (boards >= 3) unknowns.reference = initial_setup(model, xi0, identification);
+  if (report.axes && boards < 3) unknowns.reference.X_CB.linear() = report.axes->R_CB;
+
+  const std::vector<ResidualBlock> blocks =
+      blocks_for(model, xi0, method, unknowns, report.axes, identification);
+  const std::vector<Sample> predicted = predicted_samples(model, xi0, unknowns.reference, identification);
+  const std::vector<ResidualBlock> analysis =
+      blocks_for(model, xi0, method, unknowns, report.axes, pointers(predicted));
+
+  // What a rich pose set would identify with the same method, to name what this one loses.
+  std::mt19937_64 rng(1);
+  std::vector<Sample> rich;
+  for (const Eigen::VectorXd& X : sample_workspace(model, xi0, 100, rng)) {
+    Sample s = *identification.front();
+    s.q = model.ikm(xi0, X);
+    rich.push_back(s);
+  }
+  rich = predicted_samples(model, xi0, unknowns.reference, pointers(rich));
+  const FrameUnknowns& u = unknowns;
+  const IdentifiabilityReport reference = analyse_blocks(
+      blocks_for(model, xi0, method, u, report.axes, pointers(rich)), nominal, 100, u.start());
+  const IdentifiabilityReport actual = analyse_blocks(analysis, nominal, report.poses, u.start());
+  const std::vector<Combination> lost = lost_combinations(reference, actual);
+  if (!lost.empty()) {
+    std::vector<std::string> names;
+    for (const auto& c : lost) names.push_back(c.text());
+    throw InputError(fmt::format(
+        "the identification set ({} poses) identifies {} combination(s) with the '{}' method where "
+        "the workspace allows {}; it loses: {}",
+        report.poses, actual.rank, method, reference.rank, fmt::join(names, "; ")));
+  }
+
+  report.identification = identify(nominal, blocks, report.poses, options, u.start(), &analysis);
+  report.setup = u.at(report.identification.nuisance.values);
+  if (boards < 3 || method == "jacobian" || method == "legs") {
+    // The board offset for validation, as seen with the identified geometry.
+    if (boards >= 3) report.setup = initial_setup(model, report.identification.geometry.values(), identification);
+  }
+
+  // Validation (section IV.D).
+  const bool has_validation = !select(samples, sets::kValidation).empty();
+  report.validation_set = std::string(has_validation ? sets::kValidation : sets::kIdentification);
+  int validation_boards = 0;
+  for (const Sample* s : select(samples, report.validation_set)) validation_boards += s->board.has_value();
+  if (validation_boards >= 2) {
+    const Eigen::Vector3d p_ET = report.setup.X_ET.translation();
+    const Eigen::VectorXd xi = report.identification.geometry.values();
+    report.gaps_nominal = displacement_gaps(model, xi0, samples, report.validation_set, p_ET);
+    report.gaps_identified = displacement_gaps(model, xi, samples, report.validation_set, p_ET);
+    if (select(samples, sets::kLine).size() >= 3) {
+      report.line_nominal = straightness(model, xi0, samples, sets::kLine, p_ET);
+      report.line_identified = straightness(model, xi, samples, sets::kLine, p_ET);
+    }
+  }
+  return report;
+}
+
+}  // namespace pmcal

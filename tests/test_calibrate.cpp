@@ -1,0 +1,113 @@
+// `pmcal calibrate` on simulated datasets written to disk: every method end to
+// end, the files it writes, and the errors it gives before any long work.
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "i4_scenario.hpp"
+#include "pmcal/calibrate.hpp"
+#include "pmcal/dataset.hpp"
+#include "pmcal/io.hpp"
+#include "pmcal_catch.hpp"
+
+namespace fs = std::filesystem;
+using namespace pmcal;
+
+namespace {
+
+const i4::I4Model kModel;
+const NoiseLevels kNoise{1e-4, 5e-4, 1e-3, 1e-3};
+
+/// A noisy I4 session: base sets, 20 identification poses, 20 validation poses.
+std::vector<Sample> session(std::uint64_t seed) {
+  std::vector<Sample> samples = testing::i4_session(kModel, testing::i4_truth(), 20, seed, kNoise);
+  std::mt19937_64 rng(seed + 100);
+  const Eigen::VectorXd xi = testing::i4_truth().values();
+  for (const auto& X : sample_workspace(kModel, xi, 20, rng))
+    samples.push_back(observe(kModel, xi, testing::i4_setup(), kModel.ikm(xi, X), "validation", kNoise));
+  for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = fmt::format("img{:03}", k);
+  for (Sample& s : samples) add_noise(s, kNoise, rng);
+  return samples;
+}
+
+fs::path write_session(const std::string& name, const std::vector<Sample>& samples) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("pmcal_test_calibrate_{}_{}", ::getpid(), name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Dataset data;
+  data.mechanism = "i4";
+  data.samples = samples;
+  write_dataset(data, dir, kModel.nominal());
+  return dir;
+}
+
+int run(const std::string& args, std::string* err = nullptr) {
+  const fs::path err_file = fs::temp_directory_path() / fmt::format("pmcal_test_calibrate_{}.err", ::getpid());
+  const int status = std::system(fmt::format("'{}' {} > /dev/null 2> '{}'", PMCAL_TEST_PMCAL_EXE, args, err_file.string()).c_str());
+  if (err) *err = read_text_file(err_file);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("calibrate: every method brings the paper's combinations close to the truth", "[calibrate]") {
+  const std::vector<Sample> samples = session(11);
+  const Eigen::Vector4d truth = testing::i4_combinations(testing::i4_truth());
+  for (const std::string& method : calibration_methods()) {
+    INFO("method " << method);
+    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, method);
+    const Eigen::Vector4d found = testing::i4_combinations(r.identification.geometry);
+    // Within 5 standard deviations of the truth, with the deviation the method reports.
+    for (const auto& c : r.identification.combinations) {
+      double true_value = 0;
+      for (const auto& [name, coefficient] : c.combination.terms) true_value += coefficient * testing::i4_truth().value(name);
+      CHECK(std::abs(c.value - true_value) < 5 * c.sd + 1e-9);
+    }
+    CHECK((found - truth).cwiseAbs().maxCoeff() < 2e-3);
+    // The a priori set is worse than the identified one on held-out poses.
+    CHECK(r.gaps_identified.stats.rms < r.gaps_nominal.stats.rms);
+    CHECK(r.validation_set == "validation");
+  }
+}
+
+TEST_CASE("pmcal calibrate writes the result and the calibrated geometry", "[calibrate][cli]") {
+  const fs::path dir = write_session("ok", session(12));
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  std::string err;
+  REQUIRE(run(fmt::format("calibrate '{}' --method joint --robust huber:3 -o '{}'", dir.string(), (out / "result.yaml").string()), &err) == 0);
+  const std::string result = read_text_file(out / "result.yaml");
+  CHECK_THAT(result, Catch::Contains("method: joint") && Catch::Contains("combinations:") &&
+                         Catch::Contains("observability:") && Catch::Contains("validation:"));
+  ParameterSet calibrated = kModel.nominal();
+  calibrated.load_yaml(out / "result-geometry.yaml");
+  const Eigen::Vector4d error = testing::i4_combinations(calibrated) - testing::i4_combinations(testing::i4_truth());
+  CHECK(error.cwiseAbs().maxCoeff() < 2e-3);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("pmcal calibrate refuses a pose set that loses a combination, and writes nothing", "[calibrate][cli]") {
+  std::vector<Sample> samples = session(13);
+  const Sample* first = nullptr;
+  for (Sample& s : samples) {
+    if (s.set != sets::kIdentification) continue;
+    if (!first) first = &s;
+    else {  // every identification image the same pose
+      const std::string image = s.image;
+      s = *first;
+      s.image = image;
+    }
+  }
+  const fs::path dir = write_session("degenerate", samples);
+  std::string err;
+  CHECK(run(fmt::format("calibrate '{}' --method jacobian -o '{}'", dir.string(), (dir / "result.yaml").string()), &err) != 0);
+  CHECK_THAT(err, Catch::Contains("loses"));
+  CHECK_FALSE(fs::exists(dir / "result.yaml"));
+  CHECK_FALSE(fs::exists(dir / "result-geometry.yaml"));
+  CHECK(run(fmt::format("calibrate '{}' --robust tukey:1", dir.string()), &err) != 0);
+  CHECK_THAT(err, Catch::Contains("huber:SCALE or cauchy:SCALE"));
+  CHECK(run("calibrate /no/such/dataset", &err) != 0);
+  CHECK_THAT(err, Catch::Contains("/no/such/dataset"));
+  fs::remove_all(dir);
+}

@@ -111,3 +111,20 @@ TEST_CASE("pmcal calibrate refuses a pose set that loses a combination, and writ
   CHECK_THAT(err, Catch::Contains("/no/such/dataset"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("pmcal calibrate takes the nominal geometry from a URDF and writes the calibrated URDF",
+          "[calibrate][cli][urdf]") {
+  const fs::path dir = write_session("urdf", session(14));
+  std::string err;
+  REQUIRE(run(fmt::format("urdf export i4 -o '{}'", (dir / "nominal.urdf").string()), &err) == 0);
+  REQUIRE(run(fmt::format("calibrate '{}' --method ikm --geometry '{}' -o '{}'", dir.string(),
+                          (dir / "nominal.urdf").string(), (dir / "result.yaml").string()), &err) == 0);
+  REQUIRE(fs::exists(dir / "result.urdf"));
+  REQUIRE(run(fmt::format("urdf import '{}' -o '{}'", (dir / "result.urdf").string(), (dir / "back.yaml").string()), &err) == 0);
+  ParameterSet from_urdf = kModel.nominal(), from_yaml = kModel.nominal();
+  from_urdf.load_yaml(dir / "back.yaml");
+  from_yaml.load_yaml(dir / "result-geometry.yaml");
+  CHECK((from_urdf.values() - from_yaml.values()).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((from_yaml.values() - kModel.nominal().values()).cwiseAbs().maxCoeff() > 1e-4);  // it moved
+  fs::remove_all(dir);
+}

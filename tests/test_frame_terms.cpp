@@ -169,3 +169,50 @@ TEST_CASE("A robust loss keeps 10% gross leg outliers from spoiling the legs est
   CHECK(plain_error > robust_error);
   CHECK_FALSE(robust.downweighted.empty());
 }
+
+TEST_CASE("Monte Carlo: IKM and legs estimates spread as their reported bounds", "[frames][montecarlo]") {
+  const ParameterSet truth = testing::i4_truth();
+  const NoiseLevels noise{1e-4, 5e-4, 1e-3, 1e-3};
+  constexpr int kTrials = 200;
+  // One design (poses, camera, and the weights' linearisation), fresh noise each trial.
+  const std::vector<Sample> clean = testing::i4_session(kModel, truth, 20, 42, noise);
+  for (const char* method : {"ikm", "legs"}) {
+    std::vector<Eigen::Vector4d> estimates;
+    Eigen::Vector4d bound = Eigen::Vector4d::Zero();
+    for (int t = 0; t < kTrials; ++t) {
+      std::vector<Sample> samples = clean;
+      std::mt19937_64 rng(5000 + t);
+      for (Sample& s : samples) add_noise(s, noise, rng);
+      const auto identification = select(samples, sets::kIdentification);
+      FrameUnknowns unknowns;
+      unknowns.reference = initial_setup(kModel, kModel.nominal().values(), identification);
+      const std::vector<Sample> predicted = predicted_samples(kModel, kModel.nominal().values(), unknowns.reference, identification);
+      std::vector<const Sample*> pp;
+      for (const Sample& s : predicted) pp.push_back(&s);
+      const bool ikm = std::string(method) == "ikm";
+      const auto blocks = ikm ? ikm_blocks(kModel, kModel.nominal().values(), unknowns, identification)
+                              : leg_blocks(kModel, unknowns, identification);
+      const auto analysis = ikm ? ikm_blocks(kModel, kModel.nominal().values(), unknowns, pp)
+                                : leg_blocks(kModel, unknowns, pp);
+      const Identification r = identify(kModel.nominal(), blocks, 20, {}, unknowns.start(), &analysis);
+      estimates.push_back(testing::i4_combinations(r.geometry));
+      MatrixXd C = MatrixXd::Zero(4, static_cast<Eigen::Index>(r.estimated.size()));
+      for (std::size_t i = 0; i < r.estimated.size(); ++i) {
+        ParameterSet plus = r.geometry;
+        plus.values()[static_cast<Eigen::Index>(r.estimated[i])] += 1.0;
+        C.col(static_cast<Eigen::Index>(i)) = testing::i4_combinations(plus) - testing::i4_combinations(r.geometry);
+      }
+      bound += (C * r.covariance * C.transpose()).diagonal().cwiseSqrt() / kTrials;
+    }
+    Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
+    for (const auto& e : estimates) mean += e / kTrials;
+    for (const auto& e : estimates) var += (e - mean).cwiseAbs2() / (kTrials - 1);
+    const Eigen::Vector4d truth_c = testing::i4_combinations(truth);
+    for (int i = 0; i < 4; ++i) {
+      const double spread = std::sqrt(var[i]);
+      INFO(method << " combination " << i << ": spread " << spread << ", bound " << bound[i] << ", ratio " << spread / bound[i]);
+      CHECK(spread / bound[i] == Approx(1.0).margin(0.2));
+      CHECK(std::abs(mean[i] - truth_c[i]) < 3 * spread / std::sqrt(kTrials));
+    }
+  }
+}

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "i4_kernel.hpp"
+#include "pmcal/identify.hpp"
 #include "pmcal/simulate.hpp"
 
 namespace pmcal::testing {
@@ -39,6 +40,18 @@ inline ParameterSet i4_truth() {
 inline Eigen::Vector4d i4_combinations(const ParameterSet& g) {
   return {g.value("L"), g.value("H") - g.value("D"), g.value("S") - g.value("q02") / 2,
           g.value("S") - (g.value("q04") - g.value("q03")) / 2};
+}
+
+/// Standard deviations of the paper's four combinations from an identification's
+/// reported covariance (the combinations are linear in the base parameters).
+inline Eigen::Vector4d i4_combination_sd(const Identification& r) {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(4, static_cast<Eigen::Index>(r.estimated.size()));
+  for (std::size_t i = 0; i < r.estimated.size(); ++i) {
+    ParameterSet plus = r.geometry;
+    plus.values()[static_cast<Eigen::Index>(r.estimated[i])] += 1.0;
+    C.col(static_cast<Eigen::Index>(i)) = i4_combinations(plus) - i4_combinations(r.geometry);
+  }
+  return (C * r.covariance * C.transpose()).diagonal().cwiseSqrt();
 }
 
 /// Samples of the three pose sets of the Jacobian method, noise-free.

@@ -196,13 +196,7 @@ TEST_CASE("Monte Carlo: IKM and legs estimates spread as their reported bounds",
                                 : leg_blocks(kModel, unknowns, pp);
       const Identification r = identify(kModel.nominal(), blocks, 20, {}, unknowns.start(), &analysis);
       estimates.push_back(testing::i4_combinations(r.geometry));
-      MatrixXd C = MatrixXd::Zero(4, static_cast<Eigen::Index>(r.estimated.size()));
-      for (std::size_t i = 0; i < r.estimated.size(); ++i) {
-        ParameterSet plus = r.geometry;
-        plus.values()[static_cast<Eigen::Index>(r.estimated[i])] += 1.0;
-        C.col(static_cast<Eigen::Index>(i)) = testing::i4_combinations(plus) - testing::i4_combinations(r.geometry);
-      }
-      bound += (C * r.covariance * C.transpose()).diagonal().cwiseSqrt() / kTrials;
+      bound += testing::i4_combination_sd(r) / kTrials;
     }
     Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
     for (const auto& e : estimates) mean += e / kTrials;

@@ -151,14 +151,7 @@ TEST_CASE("Monte Carlo: the spread of the estimates matches the reported bound",
     const Prepared p = prepare(truth, 20, 42, noise, false, 1000 + t);
     const Identification r = identify(kModel.nominal(), blocks_of(p.measured), 20);
     estimates.push_back(testing::i4_combinations(r.geometry));
-    // sd of the paper's combinations from the reported covariance of the base parameters.
-    MatrixXd C = MatrixXd::Zero(4, static_cast<Eigen::Index>(r.estimated.size()));
-    for (std::size_t i = 0; i < r.estimated.size(); ++i) {
-      ParameterSet plus = r.geometry;
-      plus.values()[static_cast<Eigen::Index>(r.estimated[i])] += 1.0;
-      C.col(static_cast<Eigen::Index>(i)) = testing::i4_combinations(plus) - testing::i4_combinations(r.geometry);
-    }
-    bound_sd += (C * r.covariance * C.transpose()).diagonal().cwiseSqrt() / kTrials;
+    bound_sd += testing::i4_combination_sd(r) / kTrials;
   }
   Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
   for (const auto& e : estimates) mean += e / kTrials;

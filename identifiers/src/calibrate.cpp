@@ -64,6 +64,13 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   PMCAL_THROW_UNLESS(!uses_rods || rods > 0, InputError,
                      "the '{}' method needs leg lines in the identification set, found none", method);
 
+  const std::size_t rod_count = model.legs(xi0, (model.workspace_box().lower + model.workspace_box().upper) / 2).size();
+  for (const Sample& s : samples)
+    for (const RodObservation& r : s.rods)
+      PMCAL_THROW_UNLESS(r.rod >= 0 && static_cast<std::size_t>(r.rod) < rod_count, InputError,
+                         "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s.image,
+                         r.rod, model.name(), rod_count);
+
   // Step 1 of the Jacobian method; the camera and board as first seen with the nominal geometry.
   if (method == "jacobian")
     report.axes = estimate_base_axes(model, xi0, select(samples, sets::kBaseRotation),
@@ -103,10 +110,10 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
 
   report.identification = identify(nominal, blocks, report.poses, options, u.start(), &analysis);
   report.setup = u.at(report.identification.nuisance.values);
-  if (boards < 3 || method == "jacobian" || method == "legs") {
-    // The board offset for validation, as seen with the identified geometry.
-    if (boards >= 3) report.setup = initial_setup(model, report.identification.geometry.values(), identification);
-  }
+  // The jacobian and legs terms do not see the board offset: for validation, locate
+  // it with the identified geometry.
+  if (!uses_boards && boards >= 3)
+    report.setup = initial_setup(model, report.identification.geometry.values(), identification);
 
   // Validation (section IV.D).
   const bool has_validation = !select(samples, sets::kValidation).empty();

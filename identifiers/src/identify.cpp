@@ -33,6 +33,8 @@ class BlockCost final : public ceres::CostFunction {
       r = block_(xi, nu, want_xi ? &J_xi : nullptr, want_nu ? &J_nu : nullptr);
     } catch (const WorkspaceError&) {
       return false;  // a trial step left the workspace: Ceres shortens it
+    } catch (const NumericalError&) {
+      return false;  // e.g. a DKM that did not converge at a trial step
     }
     if (r.size() != num_residuals() || !r.allFinite()) return false;
     Eigen::Map<Eigen::VectorXd>(residuals, num_residuals()) = r;

@@ -80,7 +80,6 @@ std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
                      "downweighted_blocks: {}}}\n",
                      id.residuals, format_double(id.initial_cost), format_double(id.final_cost),
                      format_double(id.variance_factor), id.downweighted.size());
-  if (r.axes) out += fmt::format("base_axes: {{axes_angle_error_rad: {}}}\n", format_double(r.axes->axes_angle_error));
   if (r.gaps_identified.stats.count > 0) {
     out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", r.validation_set);
     out += gaps_yaml("nominal", r.gaps_nominal);
@@ -99,8 +98,8 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
   auto opt = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand("calibrate", "Identify a mechanism's geometry from a dataset");
   cmd->add_option("dataset", opt->dataset, "Dataset directory (docs/dataset.md)")->required();
-  cmd->add_option("--method", opt->method, "jacobian, ikm, legs or joint")
-      ->check(CLI::IsMember(calibration_methods()));
+  cmd->add_option("--method", opt->method,
+                  "An identifier plugin (jacobian, ikm, legs, ...), joint (ikm+legs), or a mixture a+b");
   cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
   cmd->add_option("--geometry", opt->geometry,
                   "Nominal geometry, YAML or URDF (default: the dataset's)")
@@ -119,7 +118,8 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
                        "output folder '{}' does not exist", out_dir.string());
 
-    const CalibrationReport report = calibrate(*model, nominal, data.samples, opt->method, options);
+    const auto terms = load_method(globals.loader(), opt->method);
+    const CalibrationReport report = calibrate(*model, nominal, data.samples, terms, options);
 
     const std::filesystem::path geometry_out =
         out_dir / (opt->output.stem().string() + "-geometry.yaml");

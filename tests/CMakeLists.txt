@@ -25,7 +25,8 @@ pmcal_add_test(test_parameters SOURCES test_parameters.cpp LIBS pmcal::kernel_i4
 pmcal_add_test(test_plugins SOURCES test_plugins.cpp LIBS pmcal::kernel_i4)
 pmcal_add_test(test_cli SOURCES test_cli.cpp)
 add_subdirectory(broken_plugins)
-add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
+  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
 add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 pmcal_add_test(test_urdf SOURCES test_urdf.cpp
@@ -39,4 +40,6 @@ pmcal_add_test(test_frame_terms SOURCES test_frame_terms.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_calibrate SOURCES test_calibrate.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
-add_dependencies(test_calibrate pmcal pmcal_mechanism_i4)
+add_dependencies(test_calibrate pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
+  pmcal_identifier_legs)
+pmcal_add_test(test_legs_four_step SOURCES test_legs_four_step.cpp LIBS pmcal::identification pmcal::kernel_i4 pmcal::kernel_h4)

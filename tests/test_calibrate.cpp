@@ -54,9 +54,10 @@ int run(const std::string& args, std::string* err = nullptr) {
 TEST_CASE("calibrate: every method brings the paper's combinations close to the truth", "[calibrate]") {
   const std::vector<Sample> samples = session(11);
   const Eigen::Vector4d truth = testing::i4_combinations(testing::i4_truth());
-  for (const std::string& method : calibration_methods()) {
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  for (const std::string method : {"jacobian", "ikm", "legs", "joint", "ikm+jacobian"}) {
     INFO("method " << method);
-    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, method);
+    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_method(loader, method));
     const Eigen::Vector4d found = testing::i4_combinations(r.identification.geometry);
     // Within 5 standard deviations of the truth, with the deviation the method reports.
     for (const auto& c : r.identification.combinations) {
@@ -78,7 +79,7 @@ TEST_CASE("pmcal calibrate writes the result and the calibrated geometry", "[cal
   std::string err;
   REQUIRE(run(fmt::format("calibrate '{}' --method joint --robust huber:3 -o '{}'", dir.string(), (out / "result.yaml").string()), &err) == 0);
   const std::string result = read_text_file(out / "result.yaml");
-  CHECK_THAT(result, Catch::Contains("method: joint") && Catch::Contains("combinations:") &&
+  CHECK_THAT(result, Catch::Contains("method: ikm+legs") && Catch::Contains("combinations:") &&
                          Catch::Contains("observability:") && Catch::Contains("validation:"));
   ParameterSet calibrated = kModel.nominal();
   calibrated.load_yaml(out / "result-geometry.yaml");
@@ -105,6 +106,8 @@ TEST_CASE("pmcal calibrate refuses a pose set that loses a combination, and writ
   CHECK_THAT(err, Catch::Contains("loses"));
   CHECK_FALSE(fs::exists(dir / "result.yaml"));
   CHECK_FALSE(fs::exists(dir / "result-geometry.yaml"));
+  CHECK(run(fmt::format("calibrate '{}' --method nosuch", dir.string()), &err) != 0);
+  CHECK_THAT(err, Catch::Contains("no identifier plugin named 'nosuch'") && Catch::Contains("jacobian"));
   CHECK(run(fmt::format("calibrate '{}' --robust tukey:1", dir.string()), &err) != 0);
   CHECK_THAT(err, Catch::Contains("huber:SCALE or cauchy:SCALE"));
   CHECK(run("calibrate /no/such/dataset", &err) != 0);

@@ -1,6 +1,8 @@
 // Dataset directories: round trip of a synthetic I4 session, the hand-written
 // example of docs/dataset.md, and every malformed-input error.
 #include <filesystem>
+
+#include <unistd.h>
 #include <map>
 
 #include "i4_kernel.hpp"
@@ -19,7 +21,8 @@ namespace {
 const pmcal::i4::I4Model kModel;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "pmcal_test_dataset" / name;
+  // Per process: ctest runs test cases in parallel.
+  const fs::path dir = fs::temp_directory_path() / ("pmcal_test_dataset_" + std::to_string(::getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

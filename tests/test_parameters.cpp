@@ -1,6 +1,8 @@
 // Geometry files: round trip, subsets, flags, and every malformed-file error.
 #include <filesystem>
 
+#include <unistd.h>
+
 #include "i4_kernel.hpp"
 #include "pmcal/error.hpp"
 #include "pmcal/io.hpp"
@@ -67,7 +69,7 @@ TEST_CASE("Malformed geometry files name the file, the line and the field", "[pa
 }
 
 TEST_CASE("save_yaml writes atomically and load_yaml reads it back", "[parameters]") {
-  const auto dir = std::filesystem::temp_directory_path() / "pmcal_test_parameters";
+  const auto dir = std::filesystem::temp_directory_path() / ("pmcal_test_parameters_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   ParameterSet geometry = i4_nominal();
   geometry.set("D", 0.05);

@@ -107,12 +107,14 @@ TEST_CASE("list() over the real plugins") {
   std::vector<std::string> problems;
   const auto records = loader.list(&problems);
   CHECK(problems.empty());
-  CHECK(names_of(records) == std::vector<std::string>{"gough", "h4", "i4"});
+  // The built-in mechanisms and identifiers (error terms), each under its own kind.
+  CHECK(names_of(records) == std::vector<std::string>{"gough", "h4", "i4", "ikm", "jacobian", "legs"});
   for (const auto& r : records) {
-    CHECK(r.kind == pmcal::PluginKind::kMechanism);
+    const bool mechanism = r.name == "gough" || r.name == "h4" || r.name == "i4";
+    CHECK(r.kind == (mechanism ? pmcal::PluginKind::kMechanism : pmcal::PluginKind::kIdentifier));
     CHECK_FALSE(r.version.empty());
     CHECK_FALSE(r.description.empty());
-    CHECK(r.path.filename() == "pmcal_mechanism_" + r.name + ".so");
+    CHECK(r.path.filename() == std::string("pmcal_") + pmcal::to_string(r.kind) + "_" + r.name + ".so");
   }
 }
 

@@ -1,4 +1,5 @@
 #include "pmcal/error.hpp"
+#include "pmcal/plugin_object.hpp"
 
 namespace pmcal {
 // Out-of-line destructors anchor the vtables and type information in the
@@ -9,4 +10,5 @@ InputError::~InputError() = default;
 WorkspaceError::~WorkspaceError() = default;
 PluginError::~PluginError() = default;
 NumericalError::~NumericalError() = default;
+PluginObject::~PluginObject() = default;
 }  // namespace pmcal

@@ -8,11 +8,6 @@
 
 namespace pmcal {
 
-const std::vector<std::string>& calibration_methods() {
-  static const std::vector<std::string> methods = {"jacobian", "ikm", "legs", "joint"};
-  return methods;
-}
-
 namespace {
 
 std::vector<const Sample*> pointers(const std::vector<Sample>& samples) {
@@ -25,28 +20,30 @@ void append(std::vector<ResidualBlock>& to, const std::vector<ResidualBlock>& fr
   to.insert(to.end(), from.begin(), from.end());
 }
 
-/// The blocks of `method` over `samples`, with the frame terms linearised at `xi`.
-std::vector<ResidualBlock> blocks_for(const MechanismModel& model, const Eigen::VectorXd& xi,
-                                      const std::string& method, const FrameUnknowns& unknowns,
-                                      const std::optional<BaseAxes>& axes,
+/// Every term's blocks over `samples`, linearised at `xi`.
+std::vector<ResidualBlock> blocks_for(const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
+                                      const TermContext& context,
                                       const std::vector<const Sample*>& samples) {
   std::vector<ResidualBlock> blocks;
-  if (axes) append(blocks, jacobian_blocks(model, measure_jacobians(model, xi, *axes, samples)));
-  if (method == "ikm" || method == "joint") append(blocks, ikm_blocks(model, xi, unknowns, samples));
-  if (method == "legs" || method == "joint") append(blocks, leg_blocks(model, unknowns, samples));
+  for (const auto& term : terms) append(blocks, term->blocks(context, samples));
   return blocks;
 }
 
 }  // namespace
 
 CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
-                            const std::vector<Sample>& samples, const std::string& method,
+                            const std::vector<Sample>& samples,
+                            const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
                             const IdentifyOptions& options) {
-  const auto& methods = calibration_methods();
-  PMCAL_THROW_UNLESS(std::find(methods.begin(), methods.end(), method) != methods.end(), InputError,
-                     "unknown calibration method '{}' (expected {})", method, fmt::join(methods, ", "));
+  PMCAL_THROW_UNLESS(!terms.empty(), InputError, "no error term to calibrate with");
   CalibrationReport report;
-  report.method = method;
+  bool uses_boards = false, uses_rods = false;
+  for (const auto& term : terms) {
+    report.method += (report.method.empty() ? "" : "+") + term->name();
+    uses_boards = uses_boards || term->uses_boards();
+    uses_rods = uses_rods || term->uses_legs();
+  }
+  const std::string& method = report.method;
   const Eigen::VectorXd xi0 = nominal.values();
   const std::vector<const Sample*> identification = select(samples, sets::kIdentification);
   PMCAL_THROW_UNLESS(!identification.empty(), InputError,
@@ -57,8 +54,6 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
     boards += s->board.has_value();
     rods += static_cast<int>(s->rods.size());
   }
-  const bool uses_boards = method == "ikm" || method == "joint";
-  const bool uses_rods = method != "ikm";
   PMCAL_THROW_UNLESS(!uses_boards || boards >= 3, InputError,
                      "the '{}' method needs board poses in the identification set, found {}", method, boards);
   PMCAL_THROW_UNLESS(!uses_rods || rods > 0, InputError,
@@ -71,19 +66,14 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
                          "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s.image,
                          r.rod, model.name(), rod_count);
 
-  // Step 1 of the Jacobian method; the camera and board as first seen with the nominal geometry.
-  if (method == "jacobian")
-    report.axes = estimate_base_axes(model, xi0, select(samples, sets::kBaseRotation),
-                                     select(samples, sets::kBaseTranslation), model.pose_dim() - 1);
+  // The camera and the board as first seen with the nominal geometry.
   FrameUnknowns unknowns;
   if (boards >= 3) unknowns.reference = initial_setup(model, xi0, identification);
-  if (report.axes && boards < 3) unknowns.reference.X_CB.linear() = report.axes->R_CB;
+  const TermContext context{model, xi0, samples, unknowns};
 
-  const std::vector<ResidualBlock> blocks =
-      blocks_for(model, xi0, method, unknowns, report.axes, identification);
+  const std::vector<ResidualBlock> blocks = blocks_for(terms, context, identification);
   const std::vector<Sample> predicted = predicted_samples(model, xi0, unknowns.reference, identification);
-  const std::vector<ResidualBlock> analysis =
-      blocks_for(model, xi0, method, unknowns, report.axes, pointers(predicted));
+  const std::vector<ResidualBlock> analysis = blocks_for(terms, context, pointers(predicted));
 
   // What a rich pose set would identify with the same method, to name what this one loses.
   std::mt19937_64 rng(1);
@@ -95,8 +85,8 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   }
   rich = predicted_samples(model, xi0, unknowns.reference, pointers(rich));
   const FrameUnknowns& u = unknowns;
-  const IdentifiabilityReport reference = analyse_blocks(
-      blocks_for(model, xi0, method, u, report.axes, pointers(rich)), nominal, 100, u.start());
+  const IdentifiabilityReport reference =
+      analyse_blocks(blocks_for(terms, context, pointers(rich)), nominal, 100, u.start());
   const IdentifiabilityReport actual = analyse_blocks(analysis, nominal, report.poses, u.start());
   const std::vector<Combination> lost = lost_combinations(reference, actual);
   if (!lost.empty()) {

@@ -138,7 +138,7 @@ std::vector<PluginRecord> PluginLoader::list(std::vector<std::string>* problems)
   return records;
 }
 
-std::shared_ptr<void> PluginLoader::load(PluginKind kind, const std::string& name) const {
+std::shared_ptr<const PluginObject> PluginLoader::load(PluginKind kind, const std::string& name) const {
   const std::string wanted = file_name(kind, name);
   for (const fs::path& dir : dirs_) {
     const fs::path file = dir / wanted;
@@ -149,7 +149,7 @@ std::shared_ptr<void> PluginLoader::load(PluginKind kind, const std::string& nam
     PMCAL_THROW_UNLESS(info.kind == kind && name == info.name, PluginError,
                        "'{}' should hold the {} plugin '{}' but declares the {} plugin '{}'",
                        file.string(), to_string(kind), name, to_string(info.kind), info.name);
-    void* object = nullptr;
+    PluginObject* object = nullptr;
     try {
       object = info.create();
     } catch (const std::exception& e) {
@@ -163,14 +163,7 @@ std::shared_ptr<void> PluginLoader::load(PluginKind kind, const std::string& nam
                        "the factory of {} plugin '{}' ({}) returned no object", to_string(kind),
                        name, file.string());
     // The object keeps its library loaded; its deleter runs before the library closes.
-    switch (kind) {
-      case PluginKind::kMechanism:
-        return std::shared_ptr<void>(static_cast<MechanismModel*>(object),
-                                     [lib](void* p) { delete static_cast<MechanismModel*>(p); });
-      default:
-        throw PluginError(fmt::format("{} plugins are not supported by this pmcal yet",
-                                      to_string(kind)));
-    }
+    return std::shared_ptr<const PluginObject>(object, [lib](const PluginObject* p) { delete p; });
   }
   std::vector<std::string> available;
   for (const auto& record : list())
@@ -184,7 +177,10 @@ std::shared_ptr<void> PluginLoader::load(PluginKind kind, const std::string& nam
 }
 
 std::shared_ptr<const MechanismModel> PluginLoader::load_mechanism(const std::string& name) const {
-  return std::static_pointer_cast<const MechanismModel>(load(PluginKind::kMechanism, name));
+  auto model = std::dynamic_pointer_cast<const MechanismModel>(load(PluginKind::kMechanism, name));
+  PMCAL_THROW_UNLESS(model != nullptr, PluginError,
+                     "mechanism plugin '{}' built an object that is not a MechanismModel", name);
+  return model;
 }
 
 }  // namespace pmcal

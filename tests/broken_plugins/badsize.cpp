@@ -3,7 +3,7 @@
 
 using namespace pmcal;
 
-static void* create() { return nullptr; }
+static pmcal::PluginObject* create() { return nullptr; }
 
 PMCAL_PLUGIN_EXPORT const PluginInfo* pmcal_plugin_entry() {
   static const PluginInfo info{sizeof(PluginInfo) + 8, alignof(PluginInfo),

@@ -4,7 +4,7 @@
 
 using namespace pmcal;
 
-static void* create() { throw InputError("throws: the factory refuses to build"); }
+static pmcal::PluginObject* create() { throw InputError("throws: the factory refuses to build"); }
 
 PMCAL_PLUGIN_EXPORT const PluginInfo* pmcal_plugin_entry() {
   static const PluginInfo info{sizeof(PluginInfo), alignof(PluginInfo),

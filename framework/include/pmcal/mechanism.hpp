@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "pmcal/parameters.hpp"
+#include "pmcal/plugin_object.hpp"
 #include "pmcal/urdf_geometry.hpp"
 
 namespace pmcal {
@@ -43,9 +44,9 @@ struct PoseBox {
 /// All functions take the geometry xi (ParameterSet::values(), in parameter_info()
 /// order). Poses outside the workspace throw WorkspaceError; wrong sizes or
 /// non-finite inputs throw InputError. Derivative outputs are filled when non-null.
-class MechanismModel {
+class MechanismModel : public PluginObject {
  public:
-  virtual ~MechanismModel();
+  ~MechanismModel() override;
 
   virtual const std::string& name() const = 0;
   virtual int num_actuators() const = 0;

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "pmcal/mechanism.hpp"
+#include "pmcal/plugin_object.hpp"
 
 namespace pmcal {
 
@@ -28,9 +29,9 @@ struct PluginInfo {
   const char* name;
   const char* version;
   const char* description;
-  /// Builds the plugin's object: for kind kMechanism, a `new`ed MechanismModel.
-  /// May throw; the loader reports it.
-  void* (*create)();
+  /// Builds the plugin's object (a MechanismModel for kind kMechanism, an
+  /// ErrorTerm for kIdentifier), owned by the caller. May throw; the loader reports it.
+  PluginObject* (*create)();
 };
 
 }  // namespace pmcal
@@ -55,6 +56,6 @@ struct PluginInfo {
         NAME,                                                                                 \
         VERSION,                                                                              \
         DESCRIPTION,                                                                          \
-        []() -> void* { return static_cast<::pmcal::MechanismModel*>(new ModelType()); }};    \
+        []() -> ::pmcal::PluginObject* { return static_cast<::pmcal::MechanismModel*>(new ModelType()); }}; \
     return &info;                                                                             \
   }

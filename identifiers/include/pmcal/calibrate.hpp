@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pmcal/error_term.hpp"
 #include "pmcal/frame_terms.hpp"
 #include "pmcal/identify.hpp"
 #include "pmcal/jacobian_method.hpp"
@@ -13,17 +14,9 @@
 
 namespace pmcal {
 
-/// "jacobian" (eq. 8, with the base axes of step 1), "ikm" (end-effector
-/// observation), "legs" (leg observation) or "joint" (the board poses and the leg
-/// lines in one maximum-likelihood problem: the ikm and legs terms; the Jacobian
-/// term is left out of it because it reuses the leg directions, which would then
-/// count twice).
-const std::vector<std::string>& calibration_methods();
-
 struct CalibrationReport {
-  std::string method;
+  std::string method;  ///< the terms' names, joined by '+'
   Identification identification;
-  std::optional<BaseAxes> axes;  ///< jacobian
   Setup setup;                   ///< camera pose and board offset at the solution
   int poses = 0;                 ///< identification poses used
   /// Table II: displacement gaps with the nominal and the identified geometry, on
@@ -33,12 +26,14 @@ struct CalibrationReport {
   std::optional<Straightness> line_nominal, line_identified;  ///< Table III, if a line set exists
 };
 
-/// Calibrates `nominal`'s free parameters from `samples`. Before any long work,
-/// throws InputError when the samples lack what the method needs, and when the
-/// pose set identifies fewer combinations than 100 workspace poses would, naming
-/// the combinations it loses.
+/// Calibrates `nominal`'s free parameters from `samples` with the error terms
+/// `terms` in one problem (see load_method()). Before any long work, throws
+/// InputError when the samples lack what the terms need, and when the pose set
+/// identifies fewer combinations than 100 workspace poses would, naming the
+/// combinations it loses.
 CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
-                            const std::vector<Sample>& samples, const std::string& method,
+                            const std::vector<Sample>& samples,
+                            const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
                             const IdentifyOptions& options = {});
 
 }  // namespace pmcal

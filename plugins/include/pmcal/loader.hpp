@@ -42,11 +42,14 @@ class PluginLoader {
   /// Throws PluginError, whose message names the failing stage.
   std::shared_ptr<const MechanismModel> load_mechanism(const std::string& name) const;
 
+  /// Loads the plugin of `kind` and `name` and builds its object; the library stays
+  /// loaded while the object lives. Throws PluginError naming the failing stage.
+  std::shared_ptr<const PluginObject> load(PluginKind kind, const std::string& name) const;
+
   /// Opens one plugin file and checks its info; throws PluginError on any failure.
   static PluginRecord inspect(const std::filesystem::path& file);
 
  private:
-  std::shared_ptr<void> load(PluginKind kind, const std::string& name) const;
   std::vector<std::filesystem::path> dirs_;
 };
 

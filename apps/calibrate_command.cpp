@@ -8,6 +8,7 @@
 #include "pmcal/dataset.hpp"
 #include "pmcal/error.hpp"
 #include "pmcal/io.hpp"
+#include "pmcal/legs_four_step.hpp"
 #include "pmcal/urdf.hpp"
 
 namespace pmcal::cli {
@@ -92,6 +93,36 @@ std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
   return out;
 }
 
+/// The paper's four-step legs procedure (no covariance: it is not a least-squares fit
+/// of all the measurements at once), with the same validation as the other methods.
+std::string four_step_yaml(const MechanismModel& model, const ParameterSet& nominal,
+                           const FourStepResult& r, const std::vector<Sample>& samples,
+                           const std::filesystem::path& dataset, const std::string& geometry_file) {
+  std::string out = fmt::format(
+      "# pmcal calibrate: the four-step legs procedure (Renaud et al. 2004, IV.A.2) on {}\n"
+      "mechanism: {}\nmethod: legs4\ndataset: {}\ngeometry: {}\nidentification_poses: {}\n",
+      dataset.string(), model.name(), dataset.string(), geometry_file, r.identification_poses);
+  out += "identified:\n";
+  for (const char* name : {"H", "q02", "q03", "q04", "S", "D", "L"})
+    out += fmt::format("  {}: {{value: {}, nominal: {}}}\n", name, format_double(r.geometry.value(name)),
+                       format_double(nominal.value(name)));
+  out += fmt::format("residuals: {{joint_rms_m: {}, dot_products_rms_m2: {}, L_rms_m2: {}, S_sd: {}, D_sd: {}}}\n",
+                     format_double(r.joint_residual), format_double(r.dot_residual),
+                     format_double(r.L_residual), format_double(r.S_sd), format_double(r.D_sd));
+  const std::string set = select(samples, sets::kValidation).empty() ? std::string(sets::kIdentification)
+                                                                     : std::string(sets::kValidation);
+  int boards = 0;
+  for (const Sample* s : select(samples, set)) boards += s->board.has_value();
+  if (boards >= 2) {
+    const Setup setup = initial_setup(model, r.geometry.values(), select(samples, set));
+    const Eigen::Vector3d p_ET = setup.X_ET.translation();
+    out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", set);
+    out += gaps_yaml("nominal", displacement_gaps(model, nominal.values(), samples, set, p_ET));
+    out += gaps_yaml("identified", displacement_gaps(model, r.geometry.values(), samples, set, p_ET));
+  }
+  return out;
+}
+
 }  // namespace
 
 Action add_calibrate_command(CLI::App& app, const Globals& globals) {
@@ -99,7 +130,8 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Identify a mechanism's geometry from a dataset");
   cmd->add_option("dataset", opt->dataset, "Dataset directory (docs/dataset.md)")->required();
   cmd->add_option("--method", opt->method,
-                  "An identifier plugin (jacobian, ikm, legs, ...), joint (ikm+legs), or a mixture a+b");
+                  "An identifier plugin (jacobian, ikm, legs, ...), joint (ikm+legs), a mixture a+b, "
+                  "or legs4 (the paper's four-step legs procedure, I4)");
   cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
   cmd->add_option("--geometry", opt->geometry,
                   "Nominal geometry, YAML or URDF (default: the dataset's)")
@@ -118,11 +150,22 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
                        "output folder '{}' does not exist", out_dir.string());
 
+    const std::filesystem::path geometry_out =
+        out_dir / (opt->output.stem().string() + "-geometry.yaml");
+    if (opt->method == "legs4") {
+      const FourStepResult r = legs_four_step(*model, nominal, data.samples);
+      const std::string result = four_step_yaml(*model, nominal, r, data.samples, opt->dataset, geometry_file.string());
+      const std::string calibrated = r.geometry.to_yaml();
+      write_file_atomically(opt->output, result);
+      write_file_atomically(geometry_out, calibrated);
+      std::cout << fmt::format("{}: four-step legs procedure, {} identification poses; wrote {} and {}\n",
+                               model->name(), r.identification_poses, opt->output.string(),
+                               geometry_out.string());
+      return 0;
+    }
     const auto terms = load_method(globals.loader(), opt->method);
     const CalibrationReport report = calibrate(*model, nominal, data.samples, terms, options);
 
-    const std::filesystem::path geometry_out =
-        out_dir / (opt->output.stem().string() + "-geometry.yaml");
     // Everything is formatted before the first file is written.
     const std::string result = result_yaml(*model, report, opt->dataset, geometry_file.string());
     const std::string calibrated = report.identification.geometry.to_yaml();

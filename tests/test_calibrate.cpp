@@ -9,6 +9,7 @@
 #include "pmcal/calibrate.hpp"
 #include "pmcal/dataset.hpp"
 #include "pmcal/io.hpp"
+#include "pmcal/legs_four_step.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
@@ -129,5 +130,30 @@ TEST_CASE("pmcal calibrate takes the nominal geometry from a URDF and writes the
   from_yaml.load_yaml(dir / "result-geometry.yaml");
   CHECK((from_urdf.values() - from_yaml.values()).cwiseAbs().maxCoeff() < 1e-12);
   CHECK((from_yaml.values() - kModel.nominal().values()).cwiseAbs().maxCoeff() > 1e-4);  // it moved
+  fs::remove_all(dir);
+}
+
+TEST_CASE("pmcal calibrate --method legs4 runs the paper's four-step legs procedure", "[calibrate][cli]") {
+  std::vector<Sample> samples = session(15);
+  const Eigen::VectorXd xi = testing::i4_truth().values();
+  Eigen::VectorXd centre(4);
+  centre << 0.75, 0.0, -0.6, 0.0;
+  std::mt19937_64 rng(16);
+  for (int a = 0; a < 4; ++a)
+    for (double offset : {-0.15, 0.15})
+      for (const Eigen::VectorXd& q : locked_actuator_set(kModel, xi, centre, a, offset, 10)) {
+        Sample s = observe(kModel, xi, testing::i4_setup(), q, locked_set_name(a + 1), kNoise);
+        add_noise(s, kNoise, rng);
+        s.image = fmt::format("locked{}_{}", a, samples.size());
+        samples.push_back(s);
+      }
+  const fs::path dir = write_session("legs4", samples);
+  std::string err;
+  REQUIRE(run(fmt::format("calibrate '{}' --method legs4 -o '{}'", dir.string(), (dir / "result.yaml").string()), &err) == 0);
+  CHECK_THAT(read_text_file(dir / "result.yaml"), Catch::Contains("method: legs4") && Catch::Contains("validation:"));
+  ParameterSet found = kModel.nominal();
+  found.load_yaml(dir / "result-geometry.yaml");
+  // Millimetre-level, as measured on this noise (docs/identification.md).
+  CHECK((testing::i4_combinations(found) - testing::i4_combinations(testing::i4_truth())).cwiseAbs().maxCoeff() < 5e-3);
   fs::remove_all(dir);
 }

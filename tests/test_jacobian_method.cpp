@@ -164,3 +164,34 @@ TEST_CASE("Monte Carlo: the spread of the estimates matches the reported bound",
     CHECK(std::abs(mean[i] - truth_c[i]) < 3 * spread[i] / std::sqrt(kTrials));
   }
 }
+
+TEST_CASE("Poses at one height keep the four combinations; poses along x_B lose one", "[identification]") {
+  // J depends on the pose through the legs' directions, i.e. on Y and Z only
+  // (eq. 4): one height with Y varying still identifies all four; a line along
+  // x_B gives one Jacobian over and over, like a single pose.
+  const ParameterSet nominal = kModel.nominal();
+  std::vector<std::string> names;
+  for (auto i : nominal.free_indices()) names.push_back(nominal.info()[i].name);
+  const auto report_for = [&](const std::vector<VectorXd>& poses) {
+    std::vector<Sample> samples;
+    for (const VectorXd& X : poses)
+      samples.push_back(observe(kModel, nominal.values(), testing::i4_setup(), kModel.ikm(nominal.values(), X),
+                                "identification", {0, 0, 1e-3, 1e-3}));
+    std::vector<const Sample*> ptrs;
+    for (const Sample& s : samples) ptrs.push_back(&s);
+    const BaseAxes axes{testing::i4_setup().X_CB.linear(), 0};
+    return analyse_identifiability(
+        stacked_jacobian(blocks_of(measure_jacobians(kModel, nominal.values(), axes, ptrs)), nominal),
+        names, static_cast<int>(poses.size()));
+  };
+  std::vector<VectorXd> flat, along_x;
+  for (double x : {0.55, 0.7, 0.85, 1.0})
+    for (double y : {-0.15, 0.0, 0.15}) {
+      flat.push_back((VectorXd(4) << x, y, -0.6, 0.02).finished());
+      along_x.push_back((VectorXd(4) << x + y / 10, 0.05, -0.6, 0.02).finished());
+    }
+  CHECK(report_for(flat).rank == 4);
+  const IdentifiabilityReport line = report_for(along_x);
+  CHECK(line.rank == 3);
+  CHECK(lost_combinations(report_for(flat), line).size() == 1);
+}

@@ -9,6 +9,7 @@
 #include "pmcal/csv.hpp"
 #include "pmcal/error.hpp"
 #include "pmcal/identify.hpp"
+#include "pmcal/error_term.hpp"
 #include "pmcal/jacobian_method.hpp"
 #include "pmcal/simulate.hpp"
 
@@ -19,31 +20,58 @@ namespace {
 struct IdentifiabilityOptions {
   std::string mechanism, method = "jacobian";
   std::filesystem::path poses, geometry;
-  double sigma_direction = 1e-3;
+  NoiseLevels noise{1e-4, 5e-4, 1e-3, 1e-3};
+  double camera_distance = 2.0;
   bool json = false;
 };
 
-/// Whitened residual blocks of `method` for noise-free observations at `joints`.
-std::vector<ResidualBlock> blocks_for(const MechanismModel& model, const ParameterSet& geometry,
-                                      const std::vector<Eigen::VectorXd>& joints,
-                                      const IdentifiabilityOptions& opt) {
-  NoiseLevels noise;
-  noise.leg_direction = opt.sigma_direction;
-  std::vector<Sample> samples;
-  for (const auto& q : joints) samples.push_back(observe(model, geometry.values(), Setup{}, q, "identification", noise));
-  std::vector<const Sample*> pointers;
-  for (const auto& s : samples) pointers.push_back(&s);
-  const std::vector<MeasuredJacobian> storage = measure_jacobians(model, geometry.values(), BaseAxes{}, pointers);
-  return jacobian_blocks(model, storage);
+/// Where the analysis imagines the camera: `distance` in front of the workspace
+/// centre along +x_B, looking back at it, image rows along -z_B; the board 5 cm
+/// below the end-effector.
+Setup default_setup(const MechanismModel& model, const ParameterSet& geometry, double distance) {
+  const PoseBox box = model.workspace_box();
+  const Eigen::Vector3d centre =
+      model.end_effector(geometry.values(), (box.lower + box.upper) / 2).translation();
+  Eigen::Matrix3d R_BC;
+  R_BC.col(2) = -Eigen::Vector3d::UnitX();
+  R_BC.col(1) = -Eigen::Vector3d::UnitZ();
+  R_BC.col(0) = R_BC.col(1).cross(R_BC.col(2));
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.linear() = R_BC;
+  X_BC.translation() = centre + Eigen::Vector3d(distance, 0, 0);
+  Setup setup;
+  setup.X_CB = X_BC.inverse();
+  setup.X_ET.translation() = Eigen::Vector3d(0, 0, -0.05);
+  return setup;
 }
 
+/// The identifiability of `terms` for noise-free observations at `joints` (plus,
+/// for terms that read them, the base-axes sets about the workspace centre).
 IdentifiabilityReport report_for(const MechanismModel& model, const ParameterSet& geometry,
+                                 const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
                                  const std::vector<Eigen::VectorXd>& joints,
                                  const IdentifiabilityOptions& opt) {
-  const auto blocks = blocks_for(model, geometry, joints, opt);
-  std::vector<std::string> names;
-  for (std::size_t i : geometry.free_indices()) names.push_back(geometry.info()[i].name);
-  return analyse_blocks(blocks, geometry, static_cast<int>(joints.size()));
+  const Setup setup = default_setup(model, geometry, opt.camera_distance);
+  const Eigen::VectorXd xi = geometry.values();
+  std::vector<Sample> samples;
+  for (const auto& q : joints) samples.push_back(observe(model, xi, setup, q, "identification", opt.noise));
+  const PoseBox box = model.workspace_box();
+  const Eigen::VectorXd centre = (box.lower + box.upper) / 2;
+  for (const auto& q : rotation_set(model, xi, centre, model.pose_dim() - 1, 20))
+    samples.push_back(observe(model, xi, setup, q, std::string(sets::kBaseRotation), opt.noise));
+  for (const auto& q : equal_displacement_set(model, xi, centre, 0.2, 20))
+    samples.push_back(observe(model, xi, setup, q, std::string(sets::kBaseTranslation), opt.noise));
+  FrameUnknowns unknowns;
+  unknowns.reference = setup;
+  const TermContext context{model, xi, samples, unknowns};
+  std::vector<const Sample*> identification;
+  for (std::size_t k = 0; k < joints.size(); ++k) identification.push_back(&samples[k]);
+  std::vector<ResidualBlock> blocks;
+  for (const auto& term : terms) {
+    const auto b = term->blocks(context, identification);
+    blocks.insert(blocks.end(), b.begin(), b.end());
+  }
+  return analyse_blocks(blocks, geometry, static_cast<int>(joints.size()), unknowns.start());
 }
 
 nlohmann::json texts(const std::vector<Combination>& combinations) {
@@ -60,15 +88,24 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
       "identifiability",
       "Which parameter combinations a method identifies from a pose set, at a geometry");
   cmd->add_option("mechanism", opt->mechanism, "Mechanism plugin name")->required();
-  cmd->add_option("--method", opt->method, "Identification method")
-      ->check(CLI::IsMember({"jacobian"}));
+  cmd->add_option("--method", opt->method,
+                  "An identifier plugin (jacobian, ikm, legs, ...), joint (ikm+legs) or a mixture a+b");
   cmd->add_option("--poses", opt->poses, "CSV of poses, as for `pmcal eval ... ikm`")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--geometry", opt->geometry, "Geometry YAML (default: nominal)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--sigma-direction", opt->sigma_direction,
+  cmd->add_option("--sigma-direction", opt->noise.leg_direction,
                   "Leg direction noise (rad) that whitens the residuals")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sigma-line", opt->noise.leg_moment, "Leg line position noise (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sigma-board-position", opt->noise.board_position, "Board position noise (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sigma-board-angle", opt->noise.board_angle, "Board angle noise (rad)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--camera-distance", opt->camera_distance,
+                  "Distance (m) of the imagined camera from the workspace centre, along +x_B")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", opt->json, "Print JSON");
   return [&globals, opt]() {
@@ -85,11 +122,12 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
       }
     }
     PMCAL_THROW_UNLESS(!joints.empty(), InputError, "{}: no poses", table.source());
-    const IdentifiabilityReport report = report_for(*model, geometry, joints, *opt);
+    const auto terms = load_method(globals.loader(), opt->method);
+    const IdentifiabilityReport report = report_for(*model, geometry, terms, joints, *opt);
     // What a rich pose set identifies, to name what this one loses.
     std::mt19937_64 rng(1);
     const IdentifiabilityReport reference = report_for(
-        *model, geometry,
+        *model, geometry, terms,
         [&] {
           std::vector<Eigen::VectorXd> q;
           for (const auto& X : sample_workspace(*model, geometry.values(), 100, rng))

@@ -125,6 +125,11 @@ TEST_CASE("pmcal identifiability finds the I4's four combinations and names what
   REQUIRE(rich.exit_code == 0);
   CHECK_THAT(rich.out, Catch::Contains(R"("rank": 4)") && Catch::Contains(R"("H - D")") &&
                            Catch::Contains(R"("lost": [])"));
+  // The end-effector method identifies the same four; leg lines identify all seven.
+  const Run ikm = run_pmcal(fmt::format("identifiability i4 --method ikm --poses '{}'", poses.string()));
+  CHECK_THAT(ikm.out, Catch::Contains("rank 4 of 7"));
+  const Run legs = run_pmcal(fmt::format("identifiability i4 --method legs --poses '{}'", poses.string()));
+  CHECK_THAT(legs.out, Catch::Contains("rank 7 of 7"));
   const fs::path same = write("id_same.csv", "X,Y,Z,T\n0.75,0,-0.6,0\n0.75,0,-0.6,0\n");
   const Run poor = run_pmcal(fmt::format("identifiability i4 --poses '{}'", same.string()));
   REQUIRE(poor.exit_code == 0);

@@ -85,10 +85,20 @@ std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
     out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", r.validation_set);
     out += gaps_yaml("nominal", r.gaps_nominal);
     out += gaps_yaml("identified", r.gaps_identified);
+    if (r.prediction_identified)
+      out += fmt::format("  prediction:  # board positions on held-out poses, measured vs DKM (m)\n"
+                         "    nominal: {{mean: {}, rms: {}, max: {}}}\n    identified: {{mean: {}, rms: {}, max: {}}}\n",
+                         format_double(r.prediction_nominal->stats.mean), format_double(r.prediction_nominal->stats.rms),
+                         format_double(r.prediction_nominal->stats.max_abs), format_double(r.prediction_identified->stats.mean),
+                         format_double(r.prediction_identified->stats.rms), format_double(r.prediction_identified->stats.max_abs));
     if (r.line_identified)
       out += fmt::format("  straightness: {{nominal_rms: {}, identified_rms: {}}}\n",
                          format_double(r.line_nominal->rms), format_double(r.line_identified->rms));
   }
+  out += fmt::format("downweighted_blocks: [{}]  # by the robust loss, in block order\n",
+                     fmt::join(id.downweighted, ", "));
+  out += fmt::format("at_bounds: [{}]  # parameters that ended on a physical bound\n",
+                     fmt::join(id.at_bounds, ", "));
   out += fmt::format("solver: \"{}\"\n", id.solver_report);
   return out;
 }
@@ -184,6 +194,11 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
       std::cout << fmt::format("displacement gaps on '{}' (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
                                report.validation_set, 1e3 * report.gaps_nominal.stats.rms,
                                1e3 * report.gaps_identified.stats.rms);
+    if (report.prediction_identified)
+      std::cout << fmt::format("held-out prediction error (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
+                               1e3 * report.prediction_nominal->stats.rms, 1e3 * report.prediction_identified->stats.rms);
+    if (!id.at_bounds.empty())
+      std::cout << fmt::format("warning: ended on a physical bound: {}\n", fmt::join(id.at_bounds, ", "));
     std::cout << fmt::format("variance factor {:.3f}; wrote {} and {}\n", id.variance_factor,
                              opt->output.string(), geometry_out.string());
     return 0;

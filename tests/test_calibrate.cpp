@@ -70,6 +70,9 @@ TEST_CASE("calibrate: every method brings the paper's combinations close to the 
     // The a priori set is worse than the identified one on held-out poses.
     CHECK(r.gaps_identified.stats.rms < r.gaps_nominal.stats.rms);
     CHECK(r.validation_set == "validation");
+    REQUIRE(r.prediction_identified.has_value());
+    CHECK(r.prediction_identified->stats.rms < r.prediction_nominal->stats.rms);
+    CHECK(r.identification.at_bounds.empty());
   }
 }
 

@@ -195,3 +195,12 @@ TEST_CASE("Poses at one height keep the four combinations; poses along x_B lose 
   CHECK(line.rank == 3);
   CHECK(lost_combinations(report_for(flat), line).size() == 1);
 }
+
+TEST_CASE("Physical bounds: a start value outside them is refused", "[identification]") {
+  // L enters the kinematics squared, so a negative L would fit the data as well.
+  ParameterSet start = kModel.nominal();
+  start.set("L", -start.value("L"));
+  const Prepared p = prepare(testing::i4_truth(), 20, 6);
+  CHECK_THROWS_WITH(identify(start, blocks_of(p.measured), 20),
+                    Catch::Contains("parameter 'L' is outside its bounds (0, inf)"));
+}

@@ -115,6 +115,11 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
     const Eigen::VectorXd xi = report.identification.geometry.values();
     report.gaps_nominal = displacement_gaps(model, xi0, samples, report.validation_set, p_ET);
     report.gaps_identified = displacement_gaps(model, xi, samples, report.validation_set, p_ET);
+    if (report.validation_set == sets::kValidation) {
+      const Eigen::Isometry3d X_BC = report.setup.X_CB.inverse();
+      report.prediction_nominal = prediction_errors(model, xi0, samples, X_BC, sets::kValidation, p_ET);
+      report.prediction_identified = prediction_errors(model, xi, samples, X_BC, sets::kValidation, p_ET);
+    }
     if (select(samples, sets::kLine).size() >= 3) {
       report.line_nominal = straightness(model, xi0, samples, sets::kLine, p_ET);
       report.line_identified = straightness(model, xi, samples, sets::kLine, p_ET);

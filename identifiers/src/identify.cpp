@@ -158,6 +158,15 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
       problem.SetManifold(block, new ceres::SubsetManifold(size, constant));
   };
   hold(xi.data(), p, out.estimated);
+  for (std::size_t i : out.estimated) {
+    const ParameterInfo& info = start.info()[i];
+    const double v = xi[static_cast<Eigen::Index>(i)];
+    PMCAL_THROW_UNLESS(v > info.lower && v < info.upper, InputError,
+                       "start value {} of parameter '{}' is outside its bounds ({}, {})", v, info.name,
+                       info.lower, info.upper);
+    if (std::isfinite(info.lower)) problem.SetParameterLowerBound(xi.data(), static_cast<int>(i), info.lower);
+    if (std::isfinite(info.upper)) problem.SetParameterUpperBound(xi.data(), static_cast<int>(i), info.upper);
+  }
   if (nu_size > 0) hold(nu.data(), nu_size, out.estimated_nuisance);
 
   // Trial steps that leave the workspace are rejected by design (BlockCost returns
@@ -180,6 +189,12 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
   out.final_cost = summary.final_cost;
   out.geometry.values() = xi;
   out.nuisance.values = nu;
+  for (std::size_t i : out.estimated) {
+    const ParameterInfo& info = start.info()[i];
+    const double v = xi[static_cast<Eigen::Index>(i)];
+    const double margin = 1e-9 * std::max(1.0, std::abs(v));
+    if (v - info.lower < margin || info.upper - v < margin) out.at_bounds.push_back(info.name);
+  }
 
   // Covariance of everything estimated at the solution, (A^T A)^-1 by SVD; the
   // geometry's part is reported.

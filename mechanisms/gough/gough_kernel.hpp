@@ -51,8 +51,8 @@ struct GoughKernel {
     }
     for (int i = 0; i < 6; ++i)
       info.push_back({fmt::format("l0_{}", i + 1), 0.75, "m",
-                      fmt::format("length of leg {} at q{} = 0", i + 1, i + 1)});
-    info.push_back({"leg_radius", 0.02, "m", "radius of the leg cylinders", true});
+                      fmt::format("length of leg {} at q{} = 0", i + 1, i + 1), false, 0.0});
+    info.push_back({"leg_radius", 0.02, "m", "radius of the leg cylinders", true, 0.0});
     return info;
   }
   static PoseBox Workspace() {

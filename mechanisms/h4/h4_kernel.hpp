@@ -47,11 +47,11 @@ struct H4Kernel {
       info.push_back({fmt::format("q0_{}", i + 1), 0.0, "m",
                       fmt::format("encoder offset of actuator {}", i + 1), i == 0});
     for (int i = 0; i < 4; ++i)
-      info.push_back({fmt::format("L{}", i + 1), 0.8, "m", fmt::format("length of leg {}", i + 1)});
-    info.push_back({"d", 0.10, "m", "half length of the central bar (between its revolute joints)"});
-    info.push_back({"s", 0.08, "m", "half spacing of the two joints of a side part, along y_B"});
-    info.push_back({"rod_radius", 0.008, "m", "radius of each parallelogram rod", true});
-    info.push_back({"rod_spacing", 0.08, "m", "distance between the two rods of a leg, along x_B", true});
+      info.push_back({fmt::format("L{}", i + 1), 0.8, "m", fmt::format("length of leg {}", i + 1), false, 0.0});
+    info.push_back({"d", 0.10, "m", "half length of the central bar (between its revolute joints)", false, 0.0});
+    info.push_back({"s", 0.08, "m", "half spacing of the two joints of a side part, along y_B", false, 0.0});
+    info.push_back({"rod_radius", 0.008, "m", "radius of each parallelogram rod", true, 0.0});
+    info.push_back({"rod_spacing", 0.08, "m", "distance between the two rods of a leg, along x_B", true, 0.0});
     return info;
   }
   static PoseBox Workspace() {

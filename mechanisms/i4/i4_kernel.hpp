@@ -27,16 +27,16 @@ struct I4Kernel {
   static std::vector<ParameterInfo> Parameters() {
     // Nominal values: the a priori set of Table I, split as in design/i4-model.md.
     return {
-        {"H", 0.400, "m", "half distance between the two actuator lines"},
+        {"H", 0.400, "m", "half distance between the two actuator lines", false, 0.0},
         {"q02", 1.4232, "m", "encoder offset of actuator 2 (q01 = 0)"},
         {"q03", 0.000, "m", "encoder offset of actuator 3"},
         {"q04", 1.4208, "m", "encoder offset of actuator 4"},
-        {"S", 0.080, "m", "half x-spacing of the platform joints B_i"},
-        {"D", 0.0536, "m", "half y-spacing of the platform joints B_i"},
-        {"L", 1.001, "m", "leg (rod) length"},
-        {"r_pinion", kNominalPinionRadius, "m", "pinion radius: end-effector angle = T / r_pinion", true},
-        {"rod_radius", 0.008, "m", "radius of each parallelogram rod", true},
-        {"rod_spacing", 0.100, "m", "distance between the two rods of a leg, along x_B", true},
+        {"S", 0.080, "m", "half x-spacing of the platform joints B_i", false, 0.0},
+        {"D", 0.0536, "m", "half y-spacing of the platform joints B_i", false, 0.0},
+        {"L", 1.001, "m", "leg (rod) length", false, 0.0},
+        {"r_pinion", kNominalPinionRadius, "m", "pinion radius: end-effector angle = T / r_pinion", true, 0.0},
+        {"rod_radius", 0.008, "m", "radius of each parallelogram rod", true, 0.0},
+        {"rod_spacing", 0.100, "m", "distance between the two rods of a leg, along x_B", true, 0.0},
     };
   }
   static PoseBox Workspace() {

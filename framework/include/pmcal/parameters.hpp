@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +21,8 @@ struct ParameterInfo {
   std::string unit;         ///< "m", "rad", ...
   std::string description;  ///< one line, for docs and YAML comments
   bool fixed = false;       ///< not identified unless the user frees it
+  double lower = -std::numeric_limits<double>::infinity();  ///< physical bounds, kept by
+  double upper = std::numeric_limits<double>::infinity();   ///< every identification
 };
 
 /// Values of a mechanism's parameters, in the mechanism's order.

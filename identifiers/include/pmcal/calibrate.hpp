@@ -24,6 +24,9 @@ struct CalibrationReport {
   std::string validation_set;
   DisplacementGaps gaps_nominal, gaps_identified;
   std::optional<Straightness> line_nominal, line_identified;  ///< Table III, if a line set exists
+  /// Held-out prediction: board positions measured through the estimated camera
+  /// pose against the DKM's, on the validation set.
+  std::optional<PredictionErrors> prediction_nominal, prediction_identified;
 };
 
 /// Calibrates `nominal`'s free parameters from `samples` with the error terms

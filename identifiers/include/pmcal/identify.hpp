@@ -52,6 +52,7 @@ struct Identification {
   double initial_cost = 0, final_cost = 0;  ///< 1/2 sum of squared whitened residuals
   double variance_factor = 0;  ///< 2 cost / (residuals - estimated): about 1 if the noise model is right
   std::vector<int> downweighted;  ///< blocks the robust loss down-weighted
+  std::vector<std::string> at_bounds;  ///< parameters that ended on a physical bound
   std::string solver_report;
 
   Eigen::VectorXd standard_deviations() const { return covariance.diagonal().cwiseSqrt(); }

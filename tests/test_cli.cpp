@@ -8,40 +8,25 @@
 
 #include "pmcal/csv.hpp"
 #include "pmcal/io.hpp"
+#include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
+using pmcal::testing::Run;
 
 fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / fmt::format("pmcal_test_cli_{}", ::getpid());
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path dir = pmcal::testing::scratch_dir("cli");
   return dir;
 }
 
 fs::path write(const std::string& name, const std::string& content) {
-  const fs::path file = scratch() / name;
-  std::ofstream(file) << content;
-  return file;
+  return pmcal::testing::write_file(scratch(), name, content);
 }
 
-Run run_pmcal(const std::string& args) {
-  const fs::path out = scratch() / "stdout", err = scratch() / "stderr";
-  const std::string command =
-      fmt::format("'{}' {} > '{}' 2> '{}'", PMCAL_TEST_PMCAL_EXE, args, out.string(), err.string());
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, pmcal::read_text_file(out),
-          pmcal::read_text_file(err)};
-}
+Run run_pmcal(const std::string& args) { return pmcal::testing::run_pmcal_in(scratch(), args); }
 
 }  // namespace
 

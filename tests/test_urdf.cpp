@@ -18,6 +18,7 @@
 #include "pmcal/error.hpp"
 #include "pmcal/io.hpp"
 #include "pmcal/urdf.hpp"
+#include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
@@ -137,18 +138,12 @@ struct NoUrdfKernel : FiveBarKinematics {
 // ---- helpers ----------------------------------------------------------------------
 
 fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / fmt::format("pmcal_test_urdf_{}", ::getpid());
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path dir = pmcal::testing::scratch_dir("urdf");
   return dir;
 }
 
 fs::path write(const std::string& name, const std::string& content) {
-  const fs::path file = scratch() / name;
-  std::ofstream(file) << content;
-  return file;
+  return pmcal::testing::write_file(scratch(), name, content);
 }
 
 /// The nominal geometry with every parameter moved by up to 2 mm (or 2 mrad).
@@ -201,19 +196,9 @@ std::string replace_once(std::string text, const std::string& from, const std::s
   return text.replace(at, from.size(), to);
 }
 
-struct Run {
-  int exit_code;
-  std::string out, err;
-};
+using pmcal::testing::Run;
 
-Run run_pmcal(const std::string& args) {
-  const fs::path out = scratch() / "stdout", err = scratch() / "stderr";
-  const std::string command =
-      fmt::format("'{}' {} > '{}' 2> '{}'", PMCAL_TEST_PMCAL_EXE, args, out.string(), err.string());
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, pmcal::read_text_file(out),
-          pmcal::read_text_file(err)};
-}
+Run run_pmcal(const std::string& args) { return pmcal::testing::run_pmcal_in(scratch(), args); }
 
 bool have_check_urdf() { return std::system("command -v check_urdf > /dev/null 2>&1") == 0; }
 

@@ -10,6 +10,7 @@
 #include "pmcal/dataset.hpp"
 #include "pmcal/io.hpp"
 #include "pmcal/legs_four_step.hpp"
+#include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
@@ -44,10 +45,10 @@ fs::path write_session(const std::string& name, const std::vector<Sample>& sampl
 }
 
 int run(const std::string& args, std::string* err = nullptr) {
-  const fs::path err_file = fs::temp_directory_path() / fmt::format("pmcal_test_calibrate_{}.err", ::getpid());
-  const int status = std::system(fmt::format("'{}' {} > /dev/null 2> '{}'", PMCAL_TEST_PMCAL_EXE, args, err_file.string()).c_str());
-  if (err) *err = read_text_file(err_file);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  static const fs::path dir = testing::scratch_dir("calibrate_cli");
+  const testing::Run r = testing::run_pmcal_in(dir, args);
+  if (err) *err = r.err;
+  return r.exit_code;
 }
 
 }  // namespace

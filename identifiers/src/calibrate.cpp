@@ -84,10 +84,9 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
     rich.push_back(s);
   }
   rich = predicted_samples(model, xi0, unknowns.reference, pointers(rich));
-  const FrameUnknowns& u = unknowns;
   const IdentifiabilityReport reference =
-      analyse_blocks(blocks_for(terms, context, pointers(rich)), nominal, 100, u.start());
-  const IdentifiabilityReport actual = analyse_blocks(analysis, nominal, report.poses, u.start());
+      analyse_blocks(blocks_for(terms, context, pointers(rich)), nominal, 100, unknowns.start());
+  const IdentifiabilityReport actual = analyse_blocks(analysis, nominal, report.poses, unknowns.start());
   const std::vector<Combination> lost = lost_combinations(reference, actual);
   if (!lost.empty()) {
     std::vector<std::string> names;
@@ -98,8 +97,8 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
         report.poses, actual.rank, method, reference.rank, fmt::join(names, "; ")));
   }
 
-  report.identification = identify(nominal, blocks, report.poses, options, u.start(), &analysis);
-  report.setup = u.at(report.identification.nuisance.values);
+  report.identification = identify(nominal, blocks, report.poses, options, unknowns.start(), &analysis);
+  report.setup = unknowns.at(report.identification.nuisance.values);
   // The jacobian and legs terms do not see the board offset: for validation, locate
   // it with the identified geometry.
   if (!uses_boards && boards >= 3)

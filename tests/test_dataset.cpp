@@ -133,6 +133,9 @@ TEST_CASE("A dataset survives a write and read back bit for bit", "[dataset]") {
   write(camera, "%YAML:1.0\n---\nimage_width: 1024\nimage_height: 768\n");
   Dataset data = synthetic_dataset();
   data.camera_file = camera;
+  fs::create_directories(dir / "frames");
+  data.image_dir = dir / "frames";
+  data.board = "chessboard:7x5:0.03";
   pmcal::ParameterSet nominal = kModel.nominal();
   nominal.set("L", 1.0 / 3.0);
   pmcal::write_dataset(data, dir, nominal);
@@ -146,6 +149,8 @@ TEST_CASE("A dataset survives a write and read back bit for bit", "[dataset]") {
   REQUIRE(read.camera_file);
   CHECK(*read.camera_file == dir / "camera.yaml");
   CHECK(pmcal::read_text_file(*read.camera_file) == pmcal::read_text_file(camera));
+  CHECK(read.image_dir == dir / "frames");
+  CHECK(read.board == "chessboard:7x5:0.03");
   pmcal::ParameterSet geometry = kModel.nominal();
   geometry.load_yaml(read.geometry_file);
   CHECK(geometry.values() == nominal.values());
@@ -247,6 +252,8 @@ TEST_CASE("Malformed dataset.yaml and missing files are named", "[dataset]") {
         {"geometry file", "nominal.yaml", "does not exist"});
   fails("dataset.yaml", "mechanism: i4\ngeometry: geometry.yaml\ncamera: camera.yaml\n",
         {"camera file", "camera.yaml", "does not exist"});
+  fails("dataset.yaml", "mechanism: i4\ngeometry: geometry.yaml\nimages: frames\n",
+        {"images directory", "frames", "does not exist"});
   fails("dataset.yaml", "mechanism: i4\ngeometry: geometry.yaml\nboard_poses: boards.csv\n",
         {"board_poses file", "boards.csv", "does not exist"});
   fails("dataset.yaml", "mechanism: i4\ngeometry: geometry.yaml\njoints: q.csv\n",

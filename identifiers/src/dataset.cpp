@@ -31,6 +31,8 @@ struct Manifest {
   std::string mechanism;
   fs::path geometry, joints, board_poses, leg_lines;
   std::optional<fs::path> camera;
+  std::optional<fs::path> images;
+  std::optional<std::string> board;
 };
 
 std::string at(const fs::path& file, const YAML::Node& node) {
@@ -52,15 +54,15 @@ Manifest read_manifest(const fs::path& dir) {
                      file.string());
   Manifest m;
   std::map<std::string, std::string> fields;
-  static const std::set<std::string> kKnown = {"mechanism", "geometry",    "camera",
-                                               "joints",    "board_poses", "leg_lines"};
+  static const std::set<std::string> kKnown = {"mechanism",   "geometry",  "camera", "joints",
+                                               "board_poses", "leg_lines", "images", "board"};
   for (const auto& field : doc) {
     PMCAL_THROW_UNLESS(field.first.IsScalar(), InputError, "{}: a field name must be text",
                        at(file, field.first));
     const auto key = field.first.Scalar();
     PMCAL_THROW_UNLESS(kKnown.count(key), InputError,
                        "{}: unknown field '{}' (expected mechanism, geometry, camera, joints, "
-                       "board_poses, leg_lines)",
+                       "board_poses, leg_lines, images, board)",
                        at(file, field.first), key);
     PMCAL_THROW_UNLESS(field.second.IsScalar() && !field.second.Scalar().empty(), InputError,
                        "{}: field '{}' must be a name", at(file, field.second), key);
@@ -84,6 +86,12 @@ Manifest read_manifest(const fs::path& dir) {
   m.board_poses = file_of("board_poses", "board_poses.csv", false);
   m.leg_lines = file_of("leg_lines", "leg_lines.csv", false);
   if (fields.count("camera")) m.camera = file_of("camera", "", true);
+  if (fields.count("images")) {
+    m.images = dir / fields["images"];
+    PMCAL_THROW_UNLESS(fs::is_directory(*m.images), InputError,
+                       "{}: images directory '{}' does not exist", file.string(), m.images->string());
+  }
+  if (fields.count("board")) m.board = fields["board"];
   return m;
 }
 
@@ -239,6 +247,8 @@ Dataset read_dataset(const fs::path& dir, int num_actuators) {
   data.mechanism = m.mechanism;
   data.geometry_file = m.geometry;
   data.camera_file = m.camera;
+  data.image_dir = m.images;
+  data.board = m.board;
   std::unordered_map<std::string, std::size_t> by_image;
   read_joints(m.joints, num_actuators, data, by_image);
   if (fs::is_regular_file(m.board_poses)) read_board_poses(m.board_poses, data, by_image);
@@ -304,6 +314,11 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
       write_file_atomically(target, read_text_file(*data.camera_file));
     manifest += "camera: camera.yaml\n";
   }
+  if (data.image_dir) {
+    const fs::path relative = data.image_dir->lexically_relative(dir);
+    manifest += fmt::format("images: {}\n", relative.empty() ? data.image_dir->string() : relative.string());
+  }
+  if (data.board) manifest += fmt::format("board: {}\n", *data.board);
   nominal.save_yaml(dir / "geometry.yaml");
   write_file_atomically(dir / "joints.csv", joints);
   write_file_atomically(dir / "board_poses.csv", boards);

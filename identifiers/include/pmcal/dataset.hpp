@@ -18,6 +18,8 @@ struct Dataset {
   std::string mechanism;
   std::filesystem::path geometry_file;               ///< nominal geometry (ParameterSet YAML)
   std::optional<std::filesystem::path> camera_file;  ///< OpenCV intrinsics, carried along unread
+  std::optional<std::filesystem::path> image_dir;    ///< where joints.csv's image files are
+  std::optional<std::string> board;                  ///< board spec (vision/board.hpp), unread here
   std::vector<Sample> samples;                       ///< in joints.csv order
 };
 
@@ -34,7 +36,8 @@ Dataset read_dataset(const std::filesystem::path& dir, int num_actuators);
 
 /// Writes dataset.yaml, geometry.yaml (from `nominal`), joints.csv, board_poses.csv
 /// and leg_lines.csv (header only when there is nothing to write), each atomically
-/// and with round-trip digits, and copies camera_file to camera.yaml if there is one.
+/// and with round-trip digits, and copies camera_file to camera.yaml if there is one; image_dir is recorded
+/// (relative to `dir` when inside it), not copied.
 /// `data.dir` and `data.geometry_file` are not used. Reading the directory back gives
 /// the same samples, the board rotation to rounding (it is stored as a rotation vector).
 void write_dataset(const Dataset& data, const std::filesystem::path& dir,

@@ -77,6 +77,29 @@ TEST_CASE("calibrate: every method brings the paper's combinations close to the 
   }
 }
 
+TEST_CASE("calibrate: images that miss rods, the first one all of them, still calibrate", "[calibrate]") {
+  std::vector<Sample> samples = session(12);
+  const Eigen::Vector4d truth = testing::i4_combinations(testing::i4_truth());
+  bool first = true;
+  int k = 0;
+  for (Sample& s : samples) {
+    if (s.set != "identification") continue;
+    if (first) {
+      s.rods.clear();  // the first identification image sees no rod at all
+      first = false;
+      continue;
+    }
+    // Every other image misses one rod, a different one each time.
+    s.rods.erase(s.rods.begin() + (k++ % static_cast<int>(s.rods.size())));
+  }
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  for (const std::string method : {"legs", "joint"}) {
+    INFO("method " << method);
+    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_method(loader, method));
+    CHECK((testing::i4_combinations(r.identification.geometry) - truth).cwiseAbs().maxCoeff() < 2e-3);
+  }
+}
+
 TEST_CASE("pmcal calibrate writes the result and the calibrated geometry", "[calibrate][cli]") {
   const fs::path dir = write_session("ok", session(12));
   const fs::path out = dir / "out";

@@ -76,10 +76,23 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   const std::vector<ResidualBlock> analysis = blocks_for(terms, context, pointers(predicted));
 
   // What a rich pose set would identify with the same method, to name what this one loses.
+  // Each rich pose sees what the identification set saw at least once: the board and
+  // every rod observed, with their recorded standard deviations.
+  Sample seen = *identification.front();
+  seen.rods.clear();
+  std::vector<bool> rod_seen(rod_count, false);
+  for (const Sample* s : identification) {
+    if (!seen.board && s->board) seen.board = s->board;
+    for (const RodObservation& r : s->rods)
+      if (!rod_seen[static_cast<std::size_t>(r.rod)]) {
+        rod_seen[static_cast<std::size_t>(r.rod)] = true;
+        seen.rods.push_back(r);
+      }
+  }
   std::mt19937_64 rng(1);
   std::vector<Sample> rich;
   for (const Eigen::VectorXd& X : sample_workspace(model, xi0, 100, rng)) {
-    Sample s = *identification.front();
+    Sample s = seen;
     s.q = model.ikm(xi0, X);
     rich.push_back(s);
   }

@@ -106,6 +106,7 @@ Eigen::MatrixXd stacked_jacobian(const std::vector<ResidualBlock>& blocks,
 IdentifiabilityReport analyse_blocks(const std::vector<ResidualBlock>& blocks,
                                      const ParameterSet& geometry, int poses,
                                      const Nuisance& nuisance) {
+  PMCAL_THROW_UNLESS(!blocks.empty(), InputError, "nothing to analyse: no observations");
   Eigen::MatrixXd A_nu;
   const Eigen::MatrixXd A = stacked_jacobian(blocks, geometry, nuisance.values, nullptr, &A_nu);
   return analyse_identifiability(A, free_names(geometry), poses, nuisance.values.size() ? &A_nu : nullptr);

@@ -32,12 +32,16 @@ find_package(CLI11 REQUIRED)
 # Debian 12's urdfdom config defines the imported targets urdfdom::urdfdom_model etc.
 # (and urdfdom_LIBRARIES); it finds console_bridge and urdfdom_headers itself.
 find_package(urdfdom REQUIRED)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 
 include(cmake/pmcalPlugin.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
 add_subdirectory(identifiers)
+add_subdirectory(vision)
+add_subdirectory(observers)
+add_subdirectory(experiment)
 add_subdirectory(mechanisms)
 add_subdirectory(apps)
 

@@ -26,6 +26,11 @@ Action add_eval_command(CLI::App& app, const Globals& globals);
 Action add_urdf_command(CLI::App& app, const Globals& globals);
 Action add_identifiability_command(CLI::App& app, const Globals& globals);
 Action add_calibrate_command(CLI::App& app, const Globals& globals);
+Action add_camera_command(CLI::App& app, const Globals& globals);
+Action add_render_command(CLI::App& app, const Globals& globals);
+Action add_observe_command(CLI::App& app, const Globals& globals);
+Action add_simulate_command(CLI::App& app, const Globals& globals);
+Action add_experiment_command(CLI::App& app, const Globals& globals);
 
 /// The mechanism's nominal geometry, or the YAML file's when `file` is not empty.
 ParameterSet load_geometry(const MechanismModel& model, const std::filesystem::path& file);

@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
   add(pmcal::cli::add_urdf_command(app, globals));
   add(pmcal::cli::add_identifiability_command(app, globals));
   add(pmcal::cli::add_calibrate_command(app, globals));
+  add(pmcal::cli::add_camera_command(app, globals));
+  add(pmcal::cli::add_render_command(app, globals));
+  add(pmcal::cli::add_observe_command(app, globals));
+  add(pmcal::cli::add_simulate_command(app, globals));
+  add(pmcal::cli::add_experiment_command(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -7,3 +7,13 @@ add_executable(bench_identification bench_identification.cpp)
 target_include_directories(bench_identification PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_identification PRIVATE benchmark::benchmark pmcal::identification
                       pmcal::kernel_i4)
+
+# Observers on rendered frames: per-frame cost (Google Benchmark) and, run by hand,
+# their accuracy over noise and blur.
+foreach(target bench_vision bench_vision_accuracy)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE pmcal::vision pmcal::kernel_i4)
+  target_compile_definitions(${target} PRIVATE PMCAL_BENCH_PLUGIN_DIR="${PMCAL_PLUGIN_OUTPUT_DIR}")
+  add_dependencies(${target} pmcal_observer_board pmcal_observer_legs)
+endforeach()
+target_link_libraries(bench_vision PRIVATE benchmark::benchmark)

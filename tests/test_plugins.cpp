@@ -107,11 +107,14 @@ TEST_CASE("list() over the real plugins") {
   std::vector<std::string> problems;
   const auto records = loader.list(&problems);
   CHECK(problems.empty());
-  // The built-in mechanisms and identifiers (error terms), each under its own kind.
-  CHECK(names_of(records) == std::vector<std::string>{"gough", "h4", "i4", "ikm", "jacobian", "legs"});
+  // The built-in mechanisms, observers and identifiers (error terms), each under its own kind.
+  std::vector<std::string> kinds_and_names;
+  for (const auto& r : records) kinds_and_names.push_back(std::string(pmcal::to_string(r.kind)) + ":" + r.name);
+  std::sort(kinds_and_names.begin(), kinds_and_names.end());
+  CHECK(kinds_and_names == std::vector<std::string>{"identifier:ikm", "identifier:jacobian", "identifier:legs",
+                                                    "mechanism:gough", "mechanism:h4", "mechanism:i4",
+                                                    "observer:board", "observer:legs"});
   for (const auto& r : records) {
-    const bool mechanism = r.name == "gough" || r.name == "h4" || r.name == "i4";
-    CHECK(r.kind == (mechanism ? pmcal::PluginKind::kMechanism : pmcal::PluginKind::kIdentifier));
     CHECK_FALSE(r.version.empty());
     CHECK_FALSE(r.description.empty());
     CHECK(r.path.filename() == std::string("pmcal_") + pmcal::to_string(r.kind) + "_" + r.name + ".so");

@@ -1,0 +1,109 @@
+// pmcal observe DATASET: runs the observers (board, legs, ...) on the dataset's
+// images and writes board_poses.csv and leg_lines.csv (docs/observers.md).
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "pmcal/board.hpp"
+#include "pmcal/camera.hpp"
+#include "pmcal/dataset.hpp"
+#include "pmcal/error.hpp"
+#include "pmcal/observe.hpp"
+
+namespace pmcal::cli {
+
+namespace {
+
+struct ObserveCommandOptions {
+  std::filesystem::path dataset, overlay;
+  std::string observers = "board,legs";
+  bool json = false;
+  int threads = 0;
+};
+
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::stringstream in(list);
+  for (std::string name; std::getline(in, name, ',');) {
+    PMCAL_THROW_UNLESS(!name.empty(), InputError, "--observers '{}': an empty observer name", list);
+    names.push_back(name);
+  }
+  PMCAL_THROW_UNLESS(!names.empty(), InputError, "--observers '{}': no observer given", list);
+  return names;
+}
+
+}  // namespace
+
+Action add_observe_command(CLI::App& app, const Globals& globals) {
+  auto opt = std::make_shared<ObserveCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "observe",
+      "Measure board poses and rod lines in a dataset's images; writes its observation files");
+  cmd->add_option("dataset", opt->dataset,
+                  "Dataset directory with images, board and camera (docs/dataset.md)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--overlay", opt->overlay, "Folder for annotated copies of the images (PNG)");
+  cmd->add_option("--observers", opt->observers, "Observer plugins to run, comma separated");
+  cmd->add_option("--threads", opt->threads, "Worker threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", opt->json, "Print the summary as JSON");
+  return [&globals, opt]() {
+    const PluginLoader loader = globals.loader();
+    const std::string mechanism = read_dataset_mechanism(opt->dataset);
+    const auto model = loader.load_mechanism(mechanism);
+    Dataset data = read_dataset(opt->dataset, model->num_actuators());
+    const std::string manifest = (opt->dataset / "dataset.yaml").string();
+    PMCAL_THROW_UNLESS(data.image_dir.has_value(), InputError,
+                       "{}: field 'images' (the folder of the images) is needed by pmcal observe",
+                       manifest);
+    PMCAL_THROW_UNLESS(
+        data.board.has_value(), InputError,
+        "{}: field 'board' (the board spec, e.g. chessboard:9x6:0.03) is needed by pmcal observe",
+        manifest);
+    PMCAL_THROW_UNLESS(data.camera_file.has_value(), InputError,
+                       "{}: field 'camera' (the camera intrinsics file) is needed by pmcal observe",
+                       manifest);
+    BoardSpec board;
+    try {
+      board = parse_board_spec(*data.board);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: field 'board': {}", manifest, e.what()));
+    }
+    const CameraModel camera = read_camera(*data.camera_file);
+    const ParameterSet nominal = load_geometry(*model, data.geometry_file);
+    ObserveOptions options;
+    options.observers = split_names(opt->observers);
+    if (!opt->overlay.empty()) options.overlay_dir = opt->overlay;
+    options.threads = opt->threads;
+
+    const ObserveSummary summary = observe_images(loader, *model, nominal.values(), camera, board,
+                                                  *data.image_dir, data.samples, options);
+    write_dataset(data, opt->dataset, nominal);
+
+    if (opt->json) {
+      nlohmann::json out;
+      out["images"] = summary.images;
+      out["boards"] = summary.boards;
+      out["rods"] = summary.rods;
+      out["missing"] = summary.missing;
+      std::cout << out.dump(2) << '\n';
+    } else {
+      std::cout << fmt::format(
+          "{}: {} images, {} board poses, {} rod lines; wrote board_poses.csv and "
+          "leg_lines.csv in {}\n",
+          model->name(), summary.images, summary.boards, summary.rods, opt->dataset.string());
+      if (!summary.missing.empty()) {
+        std::cout << fmt::format("not measured ({}):\n", summary.missing.size());
+        for (const auto& line : summary.missing) std::cout << "  " << line << '\n';
+      }
+    }
+    return 0;
+  };
+}
+
+}  // namespace pmcal::cli

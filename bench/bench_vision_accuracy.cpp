@@ -1,0 +1,90 @@
+// Accuracy of the observers on rendered images of the I4's built-in scene, against
+// the renderer's ground truth, over sensor noise and optical blur. Run by hand:
+//
+//   build/bench/bench_vision_accuracy [poses per cell, default 8]
+//
+// Columns: board corner RMS error (px), board position and rotation errors (RMS
+// over poses, mm and mrad), rod direction error (RMS over rods and poses, mrad),
+// rod line position error (RMS, mm) and the fraction of rods measured.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "i4_kernel.hpp"
+#include "pmcal/observer.hpp"
+#include "pmcal/renderer.hpp"
+#include "pmcal/scene_file.hpp"
+
+int main(int argc, char** argv) {
+  const int poses = argc > 1 ? std::atoi(argv[1]) : 8;
+  const pmcal::i4::I4Model model;
+  const pmcal::SceneFile file = pmcal::default_scene("i4");
+  const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
+  const auto board = pmcal::load_observer(loader, "board");
+  const auto legs = pmcal::load_observer(loader, "legs");
+  pmcal::Scene scene;
+  scene.model = &model;
+  scene.xi = model.nominal().values();
+  scene.setup.X_CB = file.X_BC.inverse();
+  scene.setup.X_ET = file.X_ET;
+  scene.camera = file.camera;
+  scene.board = file.board;
+  pmcal::ObserverContext context;
+  context.model = &model;
+  context.xi = scene.xi;
+  context.camera = scene.camera;
+  context.board = scene.board;
+  context.setup = scene.setup;
+
+  std::printf("%-6s %-6s %8s %8s %8s %8s %8s %8s %8s\n", "noise", "blur", "boards", "corner",
+              "pos_mm", "rot_mrad", "u_mrad", "p_mm", "rods");
+  for (const double noise : {1.0, 2.0, 4.0}) {
+    for (const double blur : {0.0, 0.7, 1.5}) {
+      std::mt19937_64 rng(7);
+      std::uniform_real_distribution<double> uni(-1.0, 1.0);
+      double corner_ss = 0, pos_ss = 0, rot_ss = 0, u_ss = 0, p_ss = 0;
+      int corners = 0, boards = 0, rods = 0, rods_total = 0;
+      for (int k = 0; k < poses; ++k) {
+        Eigen::VectorXd X(4);
+        X << 0.75 + 0.1 * uni(rng), 0.08 * uni(rng), -0.6 + 0.05 * uni(rng), 0.05 * uni(rng);
+        scene.q = model.ikm(scene.xi, X);
+        pmcal::RenderOptions options = file.render;
+        options.noise_sd = noise;
+        options.blur_sigma_px = blur;
+        options.seed = 100 + static_cast<std::uint64_t>(k);
+        const pmcal::Rendering r = pmcal::render(scene, options);
+        pmcal::Sample sample;
+        sample.image = std::to_string(k);
+        sample.q = scene.q;
+        if (const auto d = pmcal::detect_board(r.image, scene.board, 0.5)) {
+          for (std::size_t i = 0; i < d->ids.size(); ++i, ++corners)
+            corner_ss +=
+                (d->pixels[i] - r.corner_pixels[static_cast<std::size_t>(d->ids[i])]).squaredNorm();
+        }
+        board->observe(context, r.image, sample, nullptr);
+        if (sample.board) {
+          ++boards;
+          pos_ss += (sample.board->X_CT.translation() - r.X_CT.translation()).squaredNorm();
+          const Eigen::AngleAxisd e(sample.board->X_CT.linear() * r.X_CT.linear().transpose());
+          rot_ss += e.angle() * e.angle();
+        }
+        legs->observe(context, r.image, sample, nullptr);
+        rods_total += static_cast<int>(r.rods.size());
+        for (const auto& obs : sample.rods) {
+          const pmcal::RodTruth& t = r.rods[static_cast<std::size_t>(obs.rod)];
+          const double a = std::acos(std::min(1.0, obs.u_C.dot(t.u_C)));
+          u_ss += a * a;
+          p_ss += (obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C)).squaredNorm();
+          ++rods;
+        }
+      }
+      const auto rms = [](double ss, int n) { return n > 0 ? std::sqrt(ss / n) : NAN; };
+      std::printf("%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %8.2f %8.1f %7.0f%%\n", noise, blur,
+                  boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
+                  1e3 * rms(rot_ss, boards), 1e3 * rms(u_ss, rods), 1e3 * rms(p_ss, rods),
+                  100.0 * rods / std::max(1, rods_total));
+    }
+  }
+  return 0;
+}

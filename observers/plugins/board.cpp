@@ -1,0 +1,176 @@
+// The board observer: the calibration board's pose X_CT by PnP on its detected
+// corners (IPPE for the planar start, then Levenberg-Marquardt), with every
+// result checked and its covariance from the PnP Jacobian.
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "pmcal/error.hpp"
+#include "pmcal/observer.hpp"
+
+namespace {
+
+using pmcal::ObserverReport;
+
+/// Reprojection RMS above this (px) rejects a pose.
+constexpr double kMaxRmsPx = 1.0;
+/// Residual sd floor (px): corner bias the residuals cannot show, and finite weights at no noise.
+constexpr double kSigmaFloorPx = 0.05;
+/// The two IPPE solutions of a planar board are told apart when their sums of
+/// squared residuals differ by this many residual variances (chi-square units).
+constexpr double kAmbiguityChi2 = 16.0;
+
+Eigen::Matrix3d rotation(const cv::Vec3d& rvec) {
+  cv::Matx33d R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix3d out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = R(i, j);
+  return out;
+}
+
+Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+class BoardObserver final : public pmcal::Observer {
+ public:
+  std::string name() const override { return "board"; }
+  bool needs_setup() const override { return false; }
+
+  ObserverReport observe(const pmcal::ObserverContext& c, const cv::Mat& grey,
+                         pmcal::Sample& sample, cv::Mat* overlay) const override {
+    PMCAL_THROW_UNLESS(
+        grey.type() == CV_8UC1 && grey.cols == c.camera.width && grey.rows == c.camera.height,
+        pmcal::InputError,
+        "image '{}': expected an 8-bit grey image of {} x {} pixels, got {} x {} (type {})",
+        sample.image, c.camera.width, c.camera.height, grey.cols, grey.rows, grey.type());
+    ObserverReport report;
+    const auto missing = [&](std::string why) {
+      report.missing.push_back(std::move(why));
+      return report;
+    };
+    const auto detection = pmcal::detect_board(grey, c.board, c.time_budget_s);
+    if (!detection) return missing("board not found");
+    const auto n = static_cast<int>(detection->ids.size());
+    if (n < 6) return missing(fmt::format("board: only {} corners found", n));
+
+    const std::vector<Eigen::Vector3d> corners_T = c.board.corners();
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;  // normalised, undistorted
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d& p = corners_T.at(static_cast<std::size_t>(detection->ids[i]));
+      object.emplace_back(p.x(), p.y(), p.z());
+      const Eigen::Vector2d x = c.camera.normalised(detection->pixels[i]);
+      image.emplace_back(x.x(), x.y());
+    }
+    // Pixels per normalised unit, to state residuals in pixels.
+    const double f = 0.5 * (c.camera.K(0, 0) + c.camera.K(1, 1));
+    const cv::Mat I = cv::Mat::eye(3, 3, CV_64F);
+
+    std::vector<cv::Mat> rvecs, tvecs;
+    cv::Mat errors;
+    int solutions = 0;
+    try {
+      solutions = cv::solvePnPGeneric(object, image, I, cv::noArray(), rvecs, tvecs, false,
+                                      cv::SOLVEPNP_IPPE, cv::noArray(), cv::noArray(), errors);
+    } catch (const cv::Exception& e) {
+      return missing(fmt::format("board: PnP failed ({})", e.what()));
+    }
+    if (solutions < 1) return missing("board: PnP failed");
+    cv::Vec3d rvec(rvecs[0]), tvec(tvecs[0]);
+    try {
+      cv::solvePnPRefineLM(object, image, I, cv::noArray(), rvec, tvec);
+    } catch (const cv::Exception& e) {
+      return missing(fmt::format("board: PnP refinement failed ({})", e.what()));
+    }
+    if (!std::isfinite(rvec[0] + rvec[1] + rvec[2] + tvec[0] + tvec[1] + tvec[2]))
+      return missing("board: PnP gave a non-finite pose");
+
+    Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+    X_CT.linear() = rotation(rvec);
+    X_CT.translation() << tvec[0], tvec[1], tvec[2];
+    // Residuals, in pixels through the full camera model, and in front of the camera.
+    double ss_px = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p_C = X_CT * corners_T[static_cast<std::size_t>(detection->ids[i])];
+      const auto pixel = c.camera.project(p_C);
+      if (p_C.z() <= 0 || !pixel) return missing("board: pose behind the camera");
+      ss_px += (*pixel - detection->pixels[i]).squaredNorm();
+    }
+    const double rms_px = std::sqrt(ss_px / n);
+    if (!std::isfinite(rms_px) || rms_px > kMaxRmsPx)
+      return missing(
+          fmt::format("board: reprojection RMS {:.3g} px above {} px", rms_px, kMaxRmsPx));
+
+    // Residual variance per coordinate (normalised units) and the planar ambiguity (IPPE).
+    const int dof = 2 * n - 6;
+    const double s2 = std::max(ss_px / dof, kSigmaFloorPx * kSigmaFloorPx) / (f * f);
+    if (solutions >= 2) {
+      const double e0 = errors.at<double>(0), e1 = errors.at<double>(1);
+      const double chi2 = 2.0 * n * (e1 * e1 - e0 * e0) / s2;  // OpenCV: RMS per coordinate
+      if (chi2 < kAmbiguityChi2)
+        return missing(fmt::format("board: ambiguous pose (chi2 gap {:.3g})", chi2));
+    }
+
+    // Covariance of (rvec, tvec) from the PnP Jacobian, then in the twist (dp, dw).
+    std::vector<cv::Point2d> projected;
+    cv::Mat jacobian;
+    cv::projectPoints(object, rvec, tvec, I, cv::noArray(), projected, jacobian);
+    Eigen::MatrixXd J(2 * n, 6);
+    for (int i = 0; i < 2 * n; ++i)
+      for (int j = 0; j < 6; ++j) J(i, j) = jacobian.at<double>(i, j);
+    const Eigen::Matrix<double, 6, 6> JtJ = J.transpose() * J;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(JtJ, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (svd.singularValues()(5) <= 1e-12 * svd.singularValues()(0))
+      return missing("board: pose not determined by the corners found");
+    const Eigen::Matrix<double, 6, 6> cov_rt = s2 * JtJ.inverse();
+    // dw = G dr: numerical derivative of log(exp(r + dr) exp(r)^T).
+    Eigen::Matrix3d G;
+    const double h = 1e-7;
+    for (int k = 0; k < 3; ++k) {
+      cv::Vec3d r = rvec;
+      r[k] += h;
+      G.col(k) = log_so3(rotation(r) * X_CT.linear().transpose()) / h;
+    }
+    Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();  // (dr, dt) -> (dp, dw)
+    T.block<3, 3>(0, 3).setIdentity();
+    T.block<3, 3>(3, 0) = G;
+    const Eigen::Matrix<double, 6, 6> cov = T * cov_rt * T.transpose();
+
+    pmcal::BoardObservation board;
+    board.X_CT = X_CT;
+    board.sigma = cov.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseMax(1e-12);
+    sample.board = board;
+
+    if (overlay != nullptr) draw(*overlay, c, *detection, X_CT);
+    return report;
+  }
+
+ private:
+  static void draw(cv::Mat& overlay, const pmcal::ObserverContext& c,
+                   const pmcal::BoardDetection& d, const Eigen::Isometry3d& X_CT) {
+    for (const auto& p : d.pixels)
+      cv::circle(overlay, cv::Point2d(p.x(), p.y()), 3, cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
+    const double length = 3.0 * c.board.square;
+    const auto origin = c.camera.project(X_CT.translation());
+    if (!origin) return;
+    const cv::Scalar colours[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 255, 0),
+                                   cv::Scalar(255, 0, 0)};
+    for (int k = 0; k < 3; ++k) {
+      const auto tip = c.camera.project(X_CT * Eigen::Vector3d(length * Eigen::Vector3d::Unit(k)));
+      if (tip)
+        cv::line(overlay, cv::Point2d(origin->x(), origin->y()), cv::Point2d(tip->x(), tip->y()),
+                 colours[k], 2, cv::LINE_AA);
+    }
+  }
+};
+
+}  // namespace
+
+PMCAL_OBSERVER_PLUGIN(BoardObserver, "board", "1.0.0",
+                      "Calibration board pose by PnP on its corners, with its covariance")

@@ -1,0 +1,40 @@
+// Running the observers over the images of a dataset: `pmcal observe`.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pmcal/board.hpp"
+#include "pmcal/camera.hpp"
+#include "pmcal/loader.hpp"
+#include "pmcal/mechanism.hpp"
+#include "pmcal/observations.hpp"
+
+namespace pmcal {
+
+struct ObserveOptions {
+  std::vector<std::string> observers = {"board", "legs"};
+  std::optional<std::filesystem::path> overlay_dir;  ///< annotated copies of the images
+  double time_budget_s = 0.5;                        ///< per image and observer
+  int threads = 0;                                   ///< 0: all cores
+};
+
+struct ObserveSummary {
+  int images = 0;
+  int boards = 0;                    ///< images with a board pose
+  int rods = 0;                      ///< rod lines measured, over all images
+  std::vector<std::string> missing;  ///< "image 12: board not found", "image 3, rod 5: out of view", ...
+};
+
+/// Reads each sample's image (image_dir / sample.image), runs the board observer on
+/// all of them, locates the camera from the board poses with the nominal geometry
+/// (initial_setup), then runs the other observers, filling the samples' board and
+/// rods. A missing or unreadable image is an InputError naming it.
+ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& model,
+                              const Eigen::VectorXd& nominal, const CameraModel& camera,
+                              const BoardSpec& board, const std::filesystem::path& image_dir,
+                              std::vector<Sample>& samples, const ObserveOptions& options = {});
+
+}  // namespace pmcal

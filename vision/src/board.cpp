@@ -1,0 +1,433 @@
+#include "pmcal/board.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "pmcal/error.hpp"
+#include "pmcal/io.hpp"
+
+namespace pmcal {
+
+namespace {
+
+struct DictionaryName {
+  const char* name;
+  cv::aruco::PREDEFINED_DICTIONARY_NAME id;
+};
+
+constexpr std::array<DictionaryName, 21> kDictionaries = {{
+    {"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+    {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+    {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+    {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+    {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+    {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+    {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+    {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+    {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+    {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+    {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+    {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+    {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+    {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+    {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+    {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+    {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+    {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
+    {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+    {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
+    {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11},
+}};
+
+const DictionaryName* find_dictionary(std::string_view name) {
+  for (const DictionaryName& d : kDictionaries)
+    if (name == d.name) return &d;
+  return nullptr;
+}
+
+cv::Ptr<cv::aruco::CharucoBoard> charuco_board(const BoardSpec& spec) {
+  const DictionaryName* d = find_dictionary(spec.dictionary);
+  PMCAL_THROW_UNLESS(d, InputError, "board '{}': unknown dictionary '{}'", spec.text(),
+                     spec.dictionary);
+  return cv::aruco::CharucoBoard::create(spec.cols, spec.rows, static_cast<float>(spec.square),
+                                         static_cast<float>(spec.marker),
+                                         cv::aruco::getPredefinedDictionary(d->id));
+}
+
+/// A positive finite number, the whole of `text`.
+bool parse_positive(std::string_view text, double& value) {
+  const std::string s(text);
+  if (s.empty()) return false;
+  char* end = nullptr;
+  value = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(value) && value > 0.0;
+}
+
+bool parse_int(std::string_view text, int& value) {
+  if (text.empty() || text.size() > 6) return false;
+  value = 0;
+  for (char c : text) {
+    if (c < '0' || c > '9') return false;
+    value = value * 10 + (c - '0');
+  }
+  return true;
+}
+
+/// An axis-aligned rectangle of the board, in T, m.
+struct Rect {
+  double x0, y0, x1, y1;
+};
+
+/// The black areas of the printed board, in T.
+std::vector<Rect> black_rects(const BoardSpec& spec) {
+  std::vector<Rect> rects;
+  const double s = spec.square;
+  if (spec.type == BoardSpec::Type::kChessboard) {
+    // (cols + 1) x (rows + 1) squares, the top-left one black; inner corner (0, 0) at T's origin.
+    for (int b = 0; b <= spec.rows; ++b)
+      for (int a = 0; a <= spec.cols; ++a)
+        if ((a + b) % 2 == 0) rects.push_back({(a - 1) * s, (b - 1) * s, a * s, (b * s)});
+    return rects;
+  }
+  // ChArUco: OpenCV's board frame has its origin at the board's top-left corner, y down;
+  // T's origin is at its first chessboard corner (s, s).
+  const auto board = charuco_board(spec);
+  const cv::Point3f o = board->chessboardCorners[0];
+  std::vector<char> has_marker(static_cast<size_t>(spec.cols * spec.rows), 0);
+  for (size_t i = 0; i < board->objPoints.size(); ++i) {
+    const std::vector<cv::Point3f>& c = board->objPoints[i];
+    const cv::Point3f mid = (c[0] + c[2]) * 0.5f;
+    const int a = static_cast<int>(std::floor(mid.x / s)),
+              b = static_cast<int>(std::floor(mid.y / s));
+    has_marker[static_cast<size_t>(b * spec.cols + a)] = 1;
+    // The marker's cells: a black border of one cell around markerSize^2 bits (1 = white);
+    // corner 0 is the marker image's top-left, 1 its top-right, 3 its bottom-left.
+    const int m = board->dictionary->markerSize;
+    const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
+        board->dictionary->bytesList.rowRange(board->ids[i], board->ids[i] + 1), m);
+    const double cell = spec.marker / (m + 2);
+    const double x0 = std::min({c[0].x, c[1].x, c[2].x}) - o.x;
+    const double y0 = std::min({c[0].y, c[1].y, c[2].y}) - o.y;
+    assert(c[1].x > c[0].x && c[3].y > c[0].y);  // OpenCV 4.6: the marker is upright in T
+    for (int r = 0; r < m + 2; ++r)
+      for (int q = 0; q < m + 2; ++q) {
+        const bool border = r == 0 || q == 0 || r == m + 1 || q == m + 1;
+        if (border || bits.at<unsigned char>(r - 1, q - 1) == 0)
+          rects.push_back({x0 + q * cell, y0 + r * cell, x0 + (q + 1) * cell, y0 + (r + 1) * cell});
+      }
+  }
+  for (int b = 0; b < spec.rows; ++b)
+    for (int a = 0; a < spec.cols; ++a)
+      if (!has_marker[static_cast<size_t>(b * spec.cols + a)])
+        rects.push_back({a * s - o.x, b * s - o.y, (a + 1) * s - o.x, (b + 1) * s - o.y});
+  return rects;
+}
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Sub-pixel refinement with a window that stays within one square.
+void refine(const cv::Mat& grey, std::vector<cv::Point2f>& corners, float spacing_px,
+            double fraction = 0.4) {
+  const int half = std::clamp(static_cast<int>(std::lround(fraction * spacing_px)), 2, 12);
+  cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+}
+
+/// Smallest distance between grid neighbours (row-major cols x rows grid).
+float min_spacing(const std::vector<cv::Point2f>& g, int cols, int rows) {
+  float d = 1e9f;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const cv::Point2f p = g[static_cast<size_t>(r * cols + c)];
+      if (c + 1 < cols)
+        d = std::min(d, static_cast<float>(cv::norm(g[static_cast<size_t>(r * cols + c + 1)] - p)));
+      if (r + 1 < rows)
+        d = std::min(d,
+                     static_cast<float>(cv::norm(g[static_cast<size_t>((r + 1) * cols + c)] - p)));
+    }
+  return d;
+}
+
+/// Reorders OpenCV's chessboard grid into BoardSpec::corners() order: the board seen from
+/// its printed face is right-handed in the image (x right, y down); the 180-degree
+/// ambiguity is resolved by the black corner square when cols + rows is odd, else (and
+/// for the 90-degree one of square boards) by keeping T's x axis pointing right in the image.
+std::vector<cv::Point2f> orient_chessboard(const cv::Mat& grey, std::vector<cv::Point2f> g,
+                                           int cols, int rows) {
+  auto at = [&](int r, int c) { return g[static_cast<size_t>(r * cols + c)]; };
+  const cv::Point2f ex = at(0, cols - 1) - at(0, 0), ey = at(rows - 1, 0) - at(0, 0);
+  if (ex.x * ey.y - ex.y * ey.x < 0) {  // mirrored: reverse the row order
+    std::vector<cv::Point2f> f(g.size());
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        f[static_cast<size_t>(r * cols + c)] = g[static_cast<size_t>((rows - 1 - r) * cols + c)];
+    g = f;
+  }
+  if (cols == rows) {
+    // Of the four 90-degree rotations of the grid, keep the one whose x axis points the
+    // most to the right. New (r, c) = old (n - 1 - c, r).
+    std::vector<cv::Point2f> best = g;
+    double best_cos = -2;
+    for (int k = 0; k < 4; ++k) {
+      const cv::Point2f dx = at(0, cols - 1) - at(0, 0);
+      const double cos = dx.x / std::max(1e-9, cv::norm(dx));
+      if (cos > best_cos) best_cos = cos, best = g;
+      std::vector<cv::Point2f> f(g.size());
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c)
+          f[static_cast<size_t>(r * cols + c)] = g[static_cast<size_t>((rows - 1 - c) * cols + r)];
+      g = f;
+    }
+    return best;
+  }
+  bool flip;
+  if ((cols + rows) % 2 == 1) {
+    // Grey level at the centre of the corner square beyond corner (0, 0), which must be
+    // black, against the (white) one beyond corner (0, 1): both extrapolated in the image.
+    const cv::Point2f p0 = at(0, 0), px = at(0, 1) - p0, py = at(1, 0) - p0;
+    auto grey_at = [&](cv::Point2f p) {
+      const int u = std::clamp(static_cast<int>(std::lround(p.x)), 0, grey.cols - 1);
+      const int v = std::clamp(static_cast<int>(std::lround(p.y)), 0, grey.rows - 1);
+      return static_cast<int>(grey.at<unsigned char>(v, u));
+    };
+    const int black = grey_at(p0 - 0.5f * px - 0.5f * py);
+    const int white = grey_at(p0 + 0.5f * px - 0.5f * py);
+    flip = black > white;
+  } else {
+    flip = (at(0, cols - 1) - at(0, 0)).x < 0;
+  }
+  if (flip) std::reverse(g.begin(), g.end());
+  return g;
+}
+
+std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const BoardSpec& spec,
+                                                double budget_s, Clock::time_point t0) {
+  const cv::Size pattern(spec.cols, spec.rows);
+  // A uniform image has no board (a fraction of a millisecond).
+  cv::Scalar mean, sd;
+  cv::meanStdDev(grey, mean, sd);
+  if (sd[0] < 5.0) return std::nullopt;
+  // Search a copy at most 512 px wide first: the detector's cost grows with the image
+  // size, and it finds squares down to ~5 px in it. cv::findChessboardCorners is not used: on
+  // some textures it takes seconds to minutes to find nothing (opencv#23558), and
+  // cv::checkChessboard, its pre-check, misses clean boards of 10 px squares.
+  const double scale = std::min(1.0, 512.0 / std::max(grey.cols, grey.rows));
+  cv::Mat small;
+  if (scale < 1.0)
+    cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  else
+    small = grey;
+  std::vector<cv::Point2f> g;
+  double used = scale;
+  const Clock::time_point t_small = Clock::now();
+  bool found = cv::findChessboardCornersSB(small, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
+  const double predicted_s = seconds_since(t_small) / (scale * scale);
+  if (!found && scale < 0.9 && seconds_since(t0) + predicted_s < 0.5 * budget_s) {
+    // Squares may have been too small in the copy: the full image, if time allows.
+    used = 1.0;
+    found = cv::findChessboardCornersSB(grey, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
+  }
+  if (!found || g.size() != static_cast<size_t>(spec.cols * spec.rows)) return std::nullopt;
+  if (seconds_since(t0) > budget_s) return std::nullopt;
+  for (cv::Point2f& p : g)
+    p = (p + cv::Point2f(0.5f, 0.5f)) * static_cast<float>(1.0 / used) - cv::Point2f(0.5f, 0.5f);
+  const float spacing = min_spacing(g, spec.cols, spec.rows);
+  if (!(spacing > 3.0f)) return std::nullopt;
+  refine(grey, g, spacing);
+  g = orient_chessboard(grey, std::move(g), spec.cols, spec.rows);
+  BoardDetection det;
+  for (size_t i = 0; i < g.size(); ++i) {
+    if (!std::isfinite(g[i].x) || !std::isfinite(g[i].y)) return std::nullopt;
+    det.ids.push_back(static_cast<int>(i));
+    det.pixels.emplace_back(g[i].x, g[i].y);
+  }
+  return det;
+}
+
+std::optional<BoardDetection> detect_charuco(const cv::Mat& grey, const BoardSpec& spec,
+                                             double budget_s, Clock::time_point t0) {
+  const auto board = charuco_board(spec);
+  const auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  std::vector<std::vector<cv::Point2f>> markers, rejected;
+  std::vector<int> marker_ids;
+  cv::aruco::detectMarkers(grey, board->dictionary, markers, marker_ids, params, rejected);
+  if (marker_ids.empty() || seconds_since(t0) > budget_s) return std::nullopt;
+  cv::aruco::refineDetectedMarkers(grey, board, markers, marker_ids, rejected);
+  std::vector<cv::Point2f> corners;
+  std::vector<int> ids;
+  cv::aruco::interpolateCornersCharuco(markers, marker_ids, grey, board, corners, ids,
+                                       cv::noArray(), cv::noArray(), 2);
+  if (ids.size() < 4 || seconds_since(t0) > budget_s) return std::nullopt;
+  // Refine again with a window scaled to the squares (interpolateCornersCharuco's is fixed).
+  std::vector<cv::Point3f> obj;
+  for (int id : ids) obj.push_back(board->chessboardCorners[static_cast<size_t>(id)]);
+  std::vector<cv::Point2f> obj2;
+  for (const cv::Point3f& p : obj) obj2.emplace_back(p.x, p.y);
+  const cv::Mat H = cv::findHomography(obj2, corners);
+  if (H.empty()) return std::nullopt;
+  std::vector<cv::Point2f> step_px;
+  std::vector<cv::Point2f> probe;
+  for (const cv::Point2f& p : obj2) {
+    probe.push_back(p);
+    probe.emplace_back(p.x + static_cast<float>(spec.square), p.y);
+    probe.emplace_back(p.x, p.y + static_cast<float>(spec.square));
+  }
+  cv::perspectiveTransform(probe, step_px, H);
+  float spacing = 1e9f;
+  for (size_t i = 0; i + 2 < step_px.size(); i += 3)
+    spacing = std::min({spacing, static_cast<float>(cv::norm(step_px[i + 1] - step_px[i])),
+                        static_cast<float>(cv::norm(step_px[i + 2] - step_px[i]))});
+  if (!(spacing > 3.0f)) return std::nullopt;
+  // The window stays clear of the markers, (square - marker) / 2 from the corner. (In exact
+  // renderings OpenCV's interpolated corners are ~0.7 px off; refined, < 0.1 px.)
+  refine(grey, corners, spacing, 0.4 * (spec.square - spec.marker) / spec.square);
+  BoardDetection det;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (!std::isfinite(corners[i].x) || !std::isfinite(corners[i].y)) continue;
+    det.ids.push_back(ids[i]);
+    det.pixels.emplace_back(corners[i].x, corners[i].y);
+  }
+  if (det.ids.size() < 4) return std::nullopt;
+  return det;
+}
+
+}  // namespace
+
+std::string BoardSpec::text() const {
+  if (type == Type::kChessboard)
+    return fmt::format("chessboard:{}x{}:{}", cols, rows, format_double(square));
+  std::string s =
+      fmt::format("charuco:{}x{}:{}:{}", cols, rows, format_double(square), format_double(marker));
+  if (dictionary != "DICT_4X4_50") s += ":" + dictionary;
+  return s;
+}
+
+std::vector<Eigen::Vector3d> BoardSpec::corners() const {
+  const int nx = type == Type::kChessboard ? cols : cols - 1;
+  const int ny = type == Type::kChessboard ? rows : rows - 1;
+  std::vector<Eigen::Vector3d> p_T;
+  p_T.reserve(static_cast<size_t>(std::max(0, nx * ny)));
+  for (int r = 0; r < ny; ++r)
+    for (int c = 0; c < nx; ++c) p_T.emplace_back(c * square, r * square, 0.0);
+  return p_T;
+}
+
+Eigen::Vector2d BoardSpec::size() const {
+  // A white margin of one square around the squares.
+  const int nx = type == Type::kChessboard ? cols + 1 : cols;
+  const int ny = type == Type::kChessboard ? rows + 1 : rows;
+  return {(nx + 2) * square, (ny + 2) * square};
+}
+
+Eigen::Vector2d BoardSpec::top_left_T() const { return {-2 * square, -2 * square}; }
+
+BoardSpec parse_board_spec(std::string_view text) {
+  const std::string s(text);
+  std::vector<std::string_view> f;
+  for (size_t start = 0;;) {
+    const size_t colon = text.find(':', start);
+    f.push_back(text.substr(
+        start, colon == std::string_view::npos ? std::string_view::npos : colon - start));
+    if (colon == std::string_view::npos) break;
+    start = colon + 1;
+  }
+  BoardSpec spec;
+  const char* usage =
+      "expected chessboard:COLSxROWS:SQUARE or charuco:COLSxROWS:SQUARE:MARKER[:DICT]";
+  if (f[0] == "chessboard") {
+    spec.type = BoardSpec::Type::kChessboard;
+    PMCAL_THROW_UNLESS(f.size() == 3, InputError, "board spec '{}': {}", s, usage);
+  } else if (f[0] == "charuco") {
+    spec.type = BoardSpec::Type::kCharuco;
+    PMCAL_THROW_UNLESS(f.size() == 4 || f.size() == 5, InputError, "board spec '{}': {}", s, usage);
+  } else {
+    throw InputError(fmt::format("board spec '{}': unknown board type '{}'; {}", s, f[0], usage));
+  }
+  const size_t x = f[1].find('x');
+  PMCAL_THROW_UNLESS(x != std::string_view::npos && parse_int(f[1].substr(0, x), spec.cols) &&
+                         parse_int(f[1].substr(x + 1), spec.rows),
+                     InputError, "board spec '{}': '{}' is not COLSxROWS", s, f[1]);
+  const int least = spec.type == BoardSpec::Type::kChessboard ? 3 : 2;
+  PMCAL_THROW_UNLESS(
+      spec.cols >= least && spec.rows >= least && spec.cols <= 1000 && spec.rows <= 1000,
+      InputError, "board spec '{}': {}x{} {}; at least {}x{}", s, spec.cols, spec.rows,
+      spec.type == BoardSpec::Type::kChessboard ? "inner corners" : "squares", least, least);
+  PMCAL_THROW_UNLESS(parse_positive(f[2], spec.square), InputError,
+                     "board spec '{}': square side '{}' is not a positive number (m)", s, f[2]);
+  if (spec.type == BoardSpec::Type::kCharuco) {
+    PMCAL_THROW_UNLESS(parse_positive(f[3], spec.marker) && spec.marker < spec.square, InputError,
+                       "board spec '{}': marker side '{}' is not a positive number (m) smaller "
+                       "than the square",
+                       s, f[3]);
+    if (f.size() == 5) spec.dictionary = std::string(f[4]);
+    const DictionaryName* d = find_dictionary(spec.dictionary);
+    PMCAL_THROW_UNLESS(d, InputError, "board spec '{}': unknown dictionary '{}'", s,
+                       spec.dictionary);
+    const int markers = spec.cols * spec.rows / 2;
+    const int available = cv::aruco::getPredefinedDictionary(d->id)->bytesList.rows;
+    PMCAL_THROW_UNLESS(markers <= available, InputError,
+                       "board spec '{}': {} markers needed, dictionary {} has {}", s, markers,
+                       spec.dictionary, available);
+  }
+  return spec;
+}
+
+cv::Mat board_image(const BoardSpec& spec, double pixels_per_metre) {
+  PMCAL_THROW_UNLESS(std::isfinite(pixels_per_metre) && pixels_per_metre > 0, InputError,
+                     "board image: {} pixels per metre", pixels_per_metre);
+  const Eigen::Vector2d size = spec.size() * pixels_per_metre;
+  PMCAL_THROW_UNLESS(size.x() >= 4 && size.y() >= 4 && size.x() * size.y() < 4e8, InputError,
+                     "board image of '{}': {:.0f} x {:.0f} pixels at {} px/m", spec.text(),
+                     size.x(), size.y(), pixels_per_metre);
+  const int w = static_cast<int>(std::lround(size.x())),
+            h = static_cast<int>(std::lround(size.y()));
+  // Exact area coverage of each black rectangle (anti-aliased, any scale).
+  cv::Mat white(h, w, CV_32F, cv::Scalar(1.0f));
+  const Eigen::Vector2d tl = spec.top_left_T();
+  for (const Rect& r : black_rects(spec)) {
+    const double u0 = (r.x0 - tl.x()) * pixels_per_metre, u1 = (r.x1 - tl.x()) * pixels_per_metre;
+    const double v0 = (r.y0 - tl.y()) * pixels_per_metre, v1 = (r.y1 - tl.y()) * pixels_per_metre;
+    const int i0 = std::max(0, static_cast<int>(std::floor(u0)));
+    const int i1 = std::min(w, static_cast<int>(std::ceil(u1)));
+    const int j0 = std::max(0, static_cast<int>(std::floor(v0)));
+    const int j1 = std::min(h, static_cast<int>(std::ceil(v1)));
+    for (int j = j0; j < j1; ++j) {
+      const double oy = std::min(v1, j + 1.0) - std::max(v0, static_cast<double>(j));
+      if (oy <= 0) continue;
+      float* row = white.ptr<float>(j);
+      for (int i = i0; i < i1; ++i) {
+        const double ox = std::min(u1, i + 1.0) - std::max(u0, static_cast<double>(i));
+        if (ox > 0) row[i] -= static_cast<float>(ox * oy);
+      }
+    }
+  }
+  cv::Mat image;
+  white.convertTo(image, CV_8U, 255.0);
+  return image;
+}
+
+std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec& spec,
+                                           double time_budget_s) {
+  PMCAL_THROW_UNLESS(!grey.empty() && grey.type() == CV_8UC1, InputError,
+                     "board detection needs an 8-bit grey image; got {} x {} of OpenCV type {}",
+                     grey.cols, grey.rows, grey.type());
+  const Clock::time_point t0 = Clock::now();
+  return spec.type == BoardSpec::Type::kChessboard
+             ? detect_chessboard(grey, spec, time_budget_s, t0)
+             : detect_charuco(grey, spec, time_budget_s, t0);
+}
+
+}  // namespace pmcal

@@ -1,0 +1,320 @@
+#include "pmcal/observe.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "pmcal/error.hpp"
+#include "pmcal/frame_terms.hpp"
+#include "pmcal/io.hpp"
+#include "pmcal/observer.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pmcal {
+
+namespace {
+
+/// Runs body(k) for k in [0, n) on `threads` threads; rethrows the first exception.
+template <typename Body>
+void parallel_for(int n, int threads, const Body& body) {
+  const int count = std::max(
+      1,
+      std::min(n, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency())));
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex mutex;
+  const auto work = [&] {
+    for (int k = next++; k < n; k = next++) {
+      try {
+        body(k);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = n;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < count; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// How well the predicted limb lines of every rod sit on image edges: the mean of
+/// the smoothed gradient magnitude at points along them (out of view counts 0).
+double limb_score(const MechanismModel& model, const Eigen::VectorXd& xi, const CameraModel& camera,
+                  const Setup& setup, const std::vector<Eigen::VectorXd>& poses,
+                  const std::vector<cv::Mat>& gradients) {
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const cv::Mat& g = gradients[k];
+    for (const Rod& rod : model.legs(xi, poses[k])) {
+      const Eigen::Vector3d A = setup.X_CB * rod.A, B = setup.X_CB * rod.B;
+      const Eigen::Vector3d u = (B - A).normalized();
+      const Eigen::Vector3d p0 = A - A.dot(u) * u;
+      if (p0.norm() <= 2 * rod.radius) continue;
+      const Eigen::Vector3d e1 = p0.normalized(), e2 = u.cross(e1);
+      const double a = rod.radius / p0.norm(), b = std::sqrt(1 - a * a);
+      for (const Eigen::Vector3d h :
+           {Eigen::Vector3d(a * e1 - b * e2), Eigen::Vector3d(a * e1 + b * e2)}) {
+        for (int i = 0; i < 16; ++i) {
+          ++count;
+          const Eigen::Vector3d P = A + (0.15 + 0.7 * i / 15.0) * (B - A) - rod.radius * h;
+          if (P.z() < 0.05) continue;
+          const auto px = camera.project(P);
+          if (!px || px->x() < 0 || px->y() < 0 || px->x() > g.cols - 1 || px->y() > g.rows - 1)
+            continue;
+          sum += g.at<float>(static_cast<int>(std::lround(px->y())),
+                             static_cast<int>(std::lround(px->x())));
+        }
+      }
+    }
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  return angle < 1e-15 ? Eigen::Matrix3d::Identity()
+                       : Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+/// Refines initial_setup's estimate (from positions only) with the board rotations
+/// too: Gauss-Newton on X_CT_k = X_CB X_BE_k X_ET, residuals in mm and mrad,
+/// minimum-norm steps (a shared rotation axis leaves one direction free).
+Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup setup,
+                   const std::vector<const Sample*>& with_boards) {
+  std::vector<Eigen::Isometry3d> X_BE;
+  for (const Sample* s : with_boards) X_BE.push_back(model.end_effector(xi, model.dkm(xi, s->q)));
+  const auto n = static_cast<Eigen::Index>(with_boards.size());
+  const auto at = [&](const Setup& base, const Eigen::Matrix<double, 12, 1>& d) {
+    Setup s = base;
+    s.X_CB.linear() = exp_so3(d.segment<3>(0)) * base.X_CB.linear();
+    s.X_CB.translation() += d.segment<3>(3);
+    s.X_ET.linear() = exp_so3(d.segment<3>(6)) * base.X_ET.linear();
+    s.X_ET.translation() += d.segment<3>(9);
+    return s;
+  };
+  const auto residuals = [&](const Setup& s) {
+    Eigen::VectorXd r(6 * n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Isometry3d X = s.X_CB * X_BE[static_cast<std::size_t>(k)] * s.X_ET;
+      const Eigen::Isometry3d& M = with_boards[static_cast<std::size_t>(k)]->board->X_CT;
+      r.segment<3>(6 * k) = 1e3 * (X.translation() - M.translation());
+      const Eigen::AngleAxisd e(Eigen::Matrix3d(X.linear() * M.linear().transpose()));
+      r.segment<3>(6 * k + 3) = 1e3 * e.angle() * e.axis();
+    }
+    return r;
+  };
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    const Eigen::VectorXd r0 = residuals(setup);
+    Eigen::MatrixXd J(6 * n, 12);
+    for (int i = 0; i < 12; ++i) {
+      Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();
+      d[i] = 1e-7;
+      J.col(i) = (residuals(at(setup, d)) - r0) / 1e-7;
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-8);
+    Eigen::Matrix<double, 12, 1> step = -svd.solve(r0);
+    // Halve the step until the cost drops.
+    bool better = false;
+    for (int h = 0; h < 10 && !better; ++h, step /= 2) {
+      const Setup next = at(setup, step);
+      if (residuals(next).squaredNorm() < r0.squaredNorm()) {
+        setup = next;
+        better = true;
+      }
+    }
+    if (!better || step.norm() < 1e-12) break;
+  }
+  return setup;
+}
+
+/// Board poses locate the camera only up to a shift along a rotation axis that every
+/// end-effector pose shares (an I4 turns about z_B only): camera and board offset then
+/// move together along the null vector of initial_setup's translation system. That
+/// shift is found here by scanning it for where the predicted limbs meet image edges.
+Setup resolve_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi,
+                          const CameraModel& camera, Setup setup,
+                          const std::vector<const Sample*>& with_boards,
+                          const std::vector<const cv::Mat*>& images) {
+  const auto count = static_cast<Eigen::Index>(with_boards.size());
+  Eigen::MatrixXd A(3 * count, 6);
+  std::vector<Eigen::VectorXd> poses;
+  for (Eigen::Index k = 0; k < count; ++k) {
+    poses.push_back(model.dkm(xi, with_boards[k]->q));
+    A.block(3 * k, 0, 3, 3).setIdentity();
+    A.block(3 * k, 3, 3, 3) = setup.X_CB.linear() * model.end_effector(xi, poses.back()).linear();
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  if (svd.singularValues()(5) > 1e-6 * svd.singularValues()(0)) return setup;
+  const Eigen::Matrix<double, 6, 1> null = svd.matrixV().col(5);
+  // Shift of the base in C per unit of t, made a unit vector so that t is in metres.
+  const double scale = null.head<3>().norm();
+  if (scale < 1e-9) return setup;
+  const Eigen::Vector3d v = null.head<3>() / scale, w = null.tail<3>() / scale;
+
+  // A few images spread over the set, as smoothed gradient magnitudes.
+  std::vector<Eigen::VectorXd> used_poses;
+  std::vector<cv::Mat> gradients;
+  const int used = static_cast<int>(std::min<Eigen::Index>(count, 6));
+  for (int i = 0; i < used; ++i) {
+    const auto k = static_cast<std::size_t>(i * count / used);
+    cv::Mat blurred, gx, gy, magnitude;
+    cv::GaussianBlur(*images[k], blurred, cv::Size(0, 0), 2.5);
+    cv::Sobel(blurred, gx, CV_32F, 1, 0);
+    cv::Sobel(blurred, gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, magnitude);
+    gradients.push_back(magnitude);
+    used_poses.push_back(poses[k]);
+  }
+  const auto at = [&](double t) {
+    Setup s = setup;
+    s.X_CB.translation() += t * v;
+    s.X_ET.translation() += t * w;
+    return s;
+  };
+  const auto best_in = [&](double centre, double half, double step) {
+    double best_t = centre, best = -1.0;
+    for (double t = centre - half; t <= centre + half + 1e-12; t += step) {
+      const double score = limb_score(model, xi, camera, at(t), used_poses, gradients);
+      if (score > best) {
+        best = score;
+        best_t = t;
+      }
+    }
+    return best_t;
+  };
+  // Coarse to fine, over up to the camera's distance each way.
+  const double range = std::max(1.0, setup.X_CB.translation().norm());
+  double t = best_in(0.0, range, 1e-2);
+  t = best_in(t, 2e-2, 2e-3);
+  t = best_in(t, 3e-3, 3e-4);
+  return at(t);
+}
+
+std::string image_label(const Sample& s, const std::string& line) {
+  return line.rfind("rod", 0) == 0 ? fmt::format("image {}, {}", s.image, line)
+                                   : fmt::format("image {}: {}", s.image, line);
+}
+
+}  // namespace
+
+ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& model,
+                              const Eigen::VectorXd& nominal, const CameraModel& camera,
+                              const BoardSpec& board, const fs::path& image_dir,
+                              std::vector<Sample>& samples, const ObserveOptions& options) {
+  std::vector<std::shared_ptr<const Observer>> first, second;
+  for (const auto& name : options.observers) {
+    auto observer = load_observer(loader, name);
+    (observer->needs_setup() ? second : first).push_back(std::move(observer));
+  }
+  const bool runs_board = std::find(options.observers.begin(), options.observers.end(), "board") !=
+                          options.observers.end();
+
+  // Every image is read and checked before any work.
+  const int n = static_cast<int>(samples.size());
+  std::vector<cv::Mat> images(samples.size());
+  parallel_for(n, options.threads, [&](int k) {
+    const fs::path file = image_dir / samples[k].image;
+    PMCAL_THROW_UNLESS(fs::is_regular_file(file), InputError, "image '{}': file {} not found",
+                       samples[k].image, file.string());
+    cv::Mat grey;
+    try {
+      grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception& e) {
+      throw InputError(fmt::format("image '{}': {} cannot be read ({})", samples[k].image,
+                                   file.string(), e.what()));
+    }
+    PMCAL_THROW_UNLESS(!grey.empty(), InputError, "image '{}': {} is not a readable image",
+                       samples[k].image, file.string());
+    PMCAL_THROW_UNLESS(grey.cols == camera.width && grey.rows == camera.height, InputError,
+                       "image '{}': {} is {} x {} pixels, the camera's are {} x {}",
+                       samples[k].image, file.string(), grey.cols, grey.rows, camera.width,
+                       camera.height);
+    images[k] = grey;
+  });
+  if (options.overlay_dir) fs::create_directories(*options.overlay_dir);
+  std::vector<cv::Mat> overlays(samples.size());
+  if (options.overlay_dir)
+    for (int k = 0; k < n; ++k) cv::cvtColor(images[k], overlays[k], cv::COLOR_GRAY2BGR);
+
+  ObserverContext context;
+  context.model = &model;
+  context.xi = nominal;
+  context.camera = camera;
+  context.board = board;
+  context.time_budget_s = options.time_budget_s;
+  std::vector<std::vector<std::string>> missing(samples.size());
+  const auto run = [&](const std::vector<std::shared_ptr<const Observer>>& observers) {
+    parallel_for(n, options.threads, [&](int k) {
+      for (const auto& observer : observers) {
+        if (observer->name() == "board") samples[k].board.reset();
+        if (observer->name() == "legs") samples[k].rods.clear();
+        const ObserverReport report = observer->observe(
+            context, images[k], samples[k], options.overlay_dir ? &overlays[k] : nullptr);
+        for (const auto& line : report.missing) missing[k].push_back(image_label(samples[k], line));
+      }
+    });
+  };
+  run(first);
+
+  ObserveSummary summary;
+  if (!second.empty()) {
+    std::vector<const Sample*> with_boards;
+    std::vector<const cv::Mat*> board_images;
+    for (int k = 0; k < n; ++k)
+      if (samples[k].board) {
+        with_boards.push_back(&samples[k]);
+        board_images.push_back(&images[k]);
+      }
+    std::optional<Setup> setup;
+    try {
+      setup = initial_setup(model, nominal, with_boards);
+      setup = refine_setup(model, nominal, *setup, with_boards);
+      setup = resolve_shared_axis(model, nominal, camera, *setup, with_boards, board_images);
+    } catch (const Error& e) {
+      summary.missing.push_back(fmt::format(
+          "camera not located from {} board poses{} ({}): no {} observation", with_boards.size(),
+          runs_board ? "" : " (the board observer did not run)", e.what(), second.front()->name()));
+    }
+    if (setup) {
+      context.setup = setup;
+      run(second);
+    }
+  }
+
+  for (int k = 0; k < n; ++k) {
+    summary.images += 1;
+    summary.boards += samples[k].board.has_value();
+    summary.rods += static_cast<int>(samples[k].rods.size());
+    summary.missing.insert(summary.missing.end(), missing[k].begin(), missing[k].end());
+  }
+  if (options.overlay_dir) {
+    for (int k = 0; k < n; ++k) {
+      std::string name = samples[k].image;
+      std::replace(name.begin(), name.end(), '/', '_');
+      std::vector<uchar> png;
+      cv::imencode(".png", overlays[k], png);
+      write_file_atomically(
+          *options.overlay_dir / (fs::path(name).replace_extension(".png")),
+          std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    }
+  }
+  return summary;
+}
+
+}  // namespace pmcal

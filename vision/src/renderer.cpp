@@ -1,0 +1,417 @@
+// The synthetic camera (renderer.hpp): every pixel sample is a ray through the exact
+// lens model (CameraModel::normalised), cast against the rods and the board.
+#include "pmcal/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <random>
+
+#include "pmcal/error.hpp"
+
+namespace pmcal {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMinDepth = 1e-3;  // m: points nearer the camera plane are "behind" it
+
+// Shading (grey levels of 255). A headlight at the camera centre: Lambertian plus
+// ambient, so that a rod is brightest on its axis and still well above the
+// background at its limbs (the limb edges keep their contrast).
+constexpr double kRodAlbedo = 235.0;
+constexpr double kRodAmbient = 0.7;
+constexpr double kBoardBlack = 18.0;
+constexpr double kBoardWhite = 235.0;
+constexpr double kBoardAmbient = 0.6;
+constexpr double kBoardBack = 95.0;
+constexpr double kBackgroundAmplitude = 6.0;  // peak deviation of the background texture
+
+/// A rod in the camera frame: axis from A along unit u, length L, radius r.
+struct Cylinder {
+  Eigen::Vector3d A, u;
+  double L = 0.0, r = 0.0;
+};
+
+/// The board outline in the camera frame: p_C = R p_T + t, printed area [lo, hi] in (x_T, y_T).
+struct Plate {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  Eigen::Vector2d lo, hi;
+  bool facing = false;  ///< the printed face (toward -z_T) is toward the camera
+};
+
+struct Hit {
+  double t = kInf;  ///< ray parameter: the point is t * d
+  double value = 0.0;
+};
+
+double shade(double albedo, double ambient, const Eigen::Vector3d& n, const Eigen::Vector3d& d) {
+  return albedo * (ambient + (1.0 - ambient) * std::abs(n.dot(d)) / d.norm());
+}
+
+/// Nearest intersection t > 0 of the ray t * d with the closed cylinder (side and caps).
+double intersect(const Cylinder& c, const Eigen::Vector3d& d, Eigen::Vector3d* normal) {
+  const double du = d.dot(c.u), Au = c.A.dot(c.u);
+  const Eigen::Vector3d dp = d - du * c.u;    // ray direction across the axis
+  const Eigen::Vector3d p0 = c.A - Au * c.u;  // axis point nearest C
+  double best = kInf;
+  const double a = dp.squaredNorm(), b = dp.dot(p0), cc = p0.squaredNorm() - c.r * c.r;
+  const double disc = b * b - a * cc;
+  if (a > 0.0 && disc >= 0.0) {
+    const double t = (b - std::sqrt(disc)) / a;  // entry point of the infinite cylinder
+    const double s = t * du - Au;
+    if (t > 0.0 && s >= 0.0 && s <= c.L) {
+      best = t;
+      if (normal) *normal = (t * d - c.A - s * c.u) / c.r;
+    }
+  }
+  if (std::abs(du) > 1e-15) {
+    for (const double s : {0.0, c.L}) {  // end caps, discs of normal -u (at A) and +u (at B)
+      const double t = (Au + s) / du;
+      if (t <= 0.0 || t >= best) continue;
+      if ((t * d - c.A - s * c.u).squaredNorm() > c.r * c.r) continue;
+      best = t;
+      if (normal) *normal = s == 0.0 ? Eigen::Vector3d(-c.u) : c.u;
+    }
+  }
+  return best;
+}
+
+/// Intersection t > 0 of the ray t * d with the board's printed rectangle, and p_T.
+double intersect(const Plate& p, const Eigen::Vector3d& d, Eigen::Vector2d* p_T) {
+  const Eigen::Vector3d n = p.R.col(2);
+  const double nd = n.dot(d);
+  if (std::abs(nd) < 1e-15) return kInf;
+  const double t = n.dot(p.t) / nd;
+  if (t <= 0.0) return kInf;
+  const Eigen::Vector3d q = p.R.transpose() * (t * d - p.t);
+  if (q.x() < p.lo.x() || q.x() > p.hi.x() || q.y() < p.lo.y() || q.y() > p.hi.y()) return kInf;
+  if (p_T) *p_T = q.head<2>();
+  return t;
+}
+
+/// Bilinear lookup of an 8-bit texture at continuous pixel coordinates (centres at integers).
+double bilinear(const cv::Mat& tex, double x, double y) {
+  x = std::clamp(x, 0.0, tex.cols - 1.0);
+  y = std::clamp(y, 0.0, tex.rows - 1.0);
+  const int x0 = std::min(static_cast<int>(x), tex.cols - 2 < 0 ? 0 : tex.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), tex.rows - 2 < 0 ? 0 : tex.rows - 2);
+  const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
+  const double fx = x - x0, fy = y - y0;
+  const auto at = [&](int r, int c) { return static_cast<double>(tex.at<std::uint8_t>(r, c)); };
+  return (1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x1)) +
+         fy * ((1 - fx) * at(y1, x0) + fx * at(y1, x1));
+}
+
+/// A smooth low-contrast background: a few long-wavelength plane waves, drawn from the seed.
+struct Background {
+  struct Wave {
+    double kx, ky, phase, amplitude;
+  };
+  std::vector<Wave> waves;
+  double mean = 0.0;
+
+  Background(double mean_level, std::uint64_t seed) : mean(mean_level) {
+    std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+    const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    double total = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double wavelength = 150.0 + 450.0 * uniform(), angle = 2.0 * M_PI * uniform();
+      const double w = 2.0 * M_PI / wavelength;
+      waves.push_back(
+          {w * std::cos(angle), w * std::sin(angle), 2.0 * M_PI * uniform(), 0.5 + uniform()});
+      total += waves.back().amplitude;
+    }
+    for (Wave& wave : waves) wave.amplitude *= kBackgroundAmplitude / total;
+  }
+
+  /// One image row, by rotating phasors (no trigonometry per pixel).
+  void row(int y, int width, float* out) const {
+    for (int x = 0; x < width; ++x) out[x] = static_cast<float>(mean);
+    for (const Wave& w : waves) {
+      std::complex<double> z = std::polar(1.0, w.ky * y + w.phase);
+      const std::complex<double> step = std::polar(1.0, w.kx);
+      for (int x = 0; x < width; ++x, z *= step)
+        out[x] += static_cast<float>(w.amplitude * z.imag());
+    }
+  }
+};
+
+/// Per image row, the pixel interval [lo, hi] where an object can be seen (empty: lo > hi).
+struct Footprint {
+  std::vector<int> lo, hi;
+  explicit Footprint(int height) : lo(height, std::numeric_limits<int>::max()), hi(height, -1) {}
+  void everywhere(int width) {
+    std::fill(lo.begin(), lo.end(), 0);
+    std::fill(hi.begin(), hi.end(), width - 1);
+  }
+  /// Covers the box of a projected segment grown by `margin` px.
+  void add_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double margin, int width) {
+    const int height = static_cast<int>(lo.size());
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - margin)));
+    const int y1 =
+        std::min(height - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + margin)));
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - margin)));
+    const int x1 =
+        std::min(width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + margin)));
+    if (x0 > x1) return;
+    for (int y = y0; y <= y1; ++y) {
+      lo[y] = std::min(lo[y], x0);
+      hi[y] = std::max(hi[y], x1);
+    }
+  }
+  /// Covers the projection of the polyline `points` (in C), or everything if one is behind C.
+  void add_polyline(const CameraModel& camera, const std::vector<Eigen::Vector3d>& points,
+                    double margin) {
+    std::vector<Eigen::Vector2d> pixels;
+    for (const Eigen::Vector3d& p : points) {
+      const std::optional<Eigen::Vector2d> px =
+          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
+      if (!px || !px->allFinite()) return everywhere(camera.width);
+      pixels.push_back(*px);
+    }
+    for (std::size_t k = 0; k + 1 < pixels.size(); ++k)
+      add_segment(pixels[k], pixels[k + 1], margin, camera.width);
+    if (pixels.size() == 1) add_segment(pixels[0], pixels[0], margin, camera.width);
+  }
+};
+
+/// Limb planes of a cylinder seen from C (eq. 6): the two planes through C tangent to
+/// it, unit normals ordered so that h1 x h2 is along +u (eq. 7).
+void limb_planes(const Eigen::Vector3d& A, const Eigen::Vector3d& u, double r, Eigen::Vector3d& h1,
+                 Eigen::Vector3d& h2) {
+  const Eigen::Vector3d p0 = A - A.dot(u) * u;  // axis point nearest C
+  const double d0 = p0.norm();
+  PMCAL_THROW_UNLESS(d0 > r, InputError,
+                     "the camera centre is inside a rod ({} m from its axis, radius {} m)", d0, r);
+  const Eigen::Vector3d e1 = p0 / d0, e2 = u.cross(e1);
+  const double a = r / d0, b = std::sqrt(1.0 - a * a);
+  // h . p0 = r for both; (a e1 - b e2) x (a e1 + b e2) = 2 a b (e1 x e2) = 2 a b u.
+  h1 = a * e1 - b * e2;
+  h2 = a * e1 + b * e2;
+}
+
+Eigen::Vector3d ray(const CameraModel& camera, double x, double y) {
+  const Eigen::Vector2d n = camera.normalised(Eigen::Vector2d(x, y));
+  return {n.x(), n.y(), 1.0};
+}
+
+}  // namespace
+
+Rendering render(const Scene& scene, const RenderOptions& options) {
+  PMCAL_THROW_UNLESS(scene.model != nullptr, InputError, "render: no mechanism model");
+  const CameraModel& camera = scene.camera;
+  PMCAL_THROW_UNLESS(camera.width > 0 && camera.height > 0, InputError,
+                     "render: camera image size {} x {} is not positive", camera.width,
+                     camera.height);
+  PMCAL_THROW_UNLESS(options.supersampling >= 1 && options.supersampling <= 16, InputError,
+                     "render: supersampling {} is not in [1, 16]", options.supersampling);
+  PMCAL_THROW_UNLESS(std::isfinite(options.blur_sigma_px) && options.blur_sigma_px >= 0.0,
+                     InputError, "render: blur_sigma_px {} is not >= 0", options.blur_sigma_px);
+  PMCAL_THROW_UNLESS(std::isfinite(options.noise_sd) && options.noise_sd >= 0.0, InputError,
+                     "render: noise_sd {} is not >= 0", options.noise_sd);
+  PMCAL_THROW_UNLESS(options.background >= 0 && options.background <= 255, InputError,
+                     "render: background {} is not in [0, 255]", options.background);
+
+  const Eigen::VectorXd X = scene.model->dkm(scene.xi, scene.q);  // WorkspaceError outside
+  const std::vector<Rod> rods = scene.model->legs(scene.xi, X);
+  const Eigen::Isometry3d& X_CB = scene.setup.X_CB;
+
+  Rendering out;
+  out.X_CT = X_CB * scene.model->end_effector(scene.xi, X) * scene.setup.X_ET;
+
+  // Ground truth: board corners and rod lines.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Eigen::Vector3d& p_T : scene.board.corners()) {
+    const Eigen::Vector3d p_C = out.X_CT * p_T;
+    const std::optional<Eigen::Vector2d> px = camera.project(p_C);
+    out.corner_pixels.push_back(px ? *px : Eigen::Vector2d(nan, nan));
+  }
+  std::vector<Cylinder> cylinders;
+  for (std::size_t k = 0; k < rods.size(); ++k) {
+    RodTruth t;
+    t.rod = static_cast<int>(k);
+    t.A_C = X_CB * rods[k].A;
+    t.B_C = X_CB * rods[k].B;
+    t.radius = rods[k].radius;
+    const double L = (t.B_C - t.A_C).norm();
+    PMCAL_THROW_UNLESS(L > 0.0 && t.radius > 0.0, InputError,
+                       "render: rod {} has length {} m and radius {} m", k, L, t.radius);
+    t.u_C = (t.B_C - t.A_C) / L;
+    t.m_C = t.A_C.cross(t.u_C);
+    limb_planes(t.A_C, t.u_C, t.radius, t.h1_C, t.h2_C);
+    out.rods.push_back(t);
+    cylinders.push_back({t.A_C, t.u_C, L, t.radius});
+  }
+
+  // The board, when drawn.
+  std::optional<Plate> plate;
+  cv::Mat texture;
+  double texture_ppm = 0.0;
+  if (options.draw_board) {
+    Plate p;
+    p.R = out.X_CT.linear();
+    p.t = out.X_CT.translation();
+    p.lo = scene.board.top_left_T();
+    p.hi = p.lo + scene.board.size();
+    p.facing = p.R.col(2).dot(p.t) > 0.0;  // C is on the -z_T side
+    plate = p;
+  }
+
+  // Where each object can be seen, row by row; the board's texture resolution from its
+  // nearest point (a texel no bigger than a pixel sample there).
+  const double f = std::max(camera.K(0, 0), camera.K(1, 1));
+  const double lens_margin = camera.distortion.size() > 0 ? 1.5 : 1.2;
+  std::vector<Footprint> footprints;
+  for (const Cylinder& c : cylinders) {
+    std::vector<Eigen::Vector3d> axis;
+    double z_min = kInf;
+    constexpr int kAxisPoints = 64;
+    for (int k = 0; k <= kAxisPoints; ++k) {
+      axis.push_back(c.A + (c.L * k / kAxisPoints) * c.u);
+      z_min = std::min(z_min, axis.back().z() - c.r);
+    }
+    Footprint fp(camera.height);
+    if (z_min <= kMinDepth)
+      fp.everywhere(camera.width);
+    else
+      fp.add_polyline(camera, axis, lens_margin * f * c.r / z_min + 3.0);
+    footprints.push_back(std::move(fp));
+  }
+  std::optional<Footprint> plate_footprint;
+  if (plate) {
+    std::vector<Eigen::Vector3d> outline;
+    const Eigen::Vector2d corners[4] = {
+        plate->lo, {plate->hi.x(), plate->lo.y()}, plate->hi, {plate->lo.x(), plate->hi.y()}};
+    double z_min = kInf;
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < 16; ++k) {
+        const Eigen::Vector2d q = corners[e] + (corners[(e + 1) % 4] - corners[e]) * (k / 16.0);
+        outline.push_back(plate->R * Eigen::Vector3d(q.x(), q.y(), 0.0) + plate->t);
+        z_min = std::min(z_min, outline.back().z());
+      }
+    outline.push_back(outline.front());
+    Footprint fp(camera.height);
+    if (z_min <= kMinDepth) {
+      fp.everywhere(camera.width);
+    } else {
+      // The outline's box in every row it spans: the board is convex.
+      fp.add_polyline(camera, outline, 2.0);
+      int y0 = camera.height, y1 = -1, x0 = camera.width, x1 = -1;
+      for (int y = 0; y < camera.height; ++y)
+        if (fp.lo[y] <= fp.hi[y]) {
+          y0 = std::min(y0, y), y1 = std::max(y1, y);
+          x0 = std::min(x0, fp.lo[y]), x1 = std::max(x1, fp.hi[y]);
+        }
+      for (int y = y0; y <= y1; ++y) fp.lo[y] = x0, fp.hi[y] = x1;
+    }
+    plate_footprint = std::move(fp);
+    if (plate->facing) {
+      const double square = scene.board.square;
+      const double longest = scene.board.size().maxCoeff();
+      double ppm = f * options.supersampling / std::max(z_min, 0.05);
+      ppm = std::clamp(ppm, 500.0, 4096.0 / longest);
+      ppm = std::max(1.0, std::ceil(square * ppm)) / square;  // whole texels per square
+      texture_ppm = ppm;
+      texture = board_image(scene.board, ppm);
+      PMCAL_THROW_UNLESS(texture.type() == CV_8UC1 && !texture.empty(), InputError,
+                         "render: board image of '{}' is not an 8-bit grey image",
+                         scene.board.text());
+    }
+  }
+
+  // Cast the rays, row by row in parallel.
+  const Background background(options.background, options.seed);
+  cv::Mat image(camera.height, camera.width, CV_32FC1);
+  const int ss = options.supersampling;
+  cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& range) {
+    std::vector<int> candidates;
+    for (int y = range.start; y < range.end; ++y) {
+      float* row = image.ptr<float>(y);
+      background.row(y, camera.width, row);
+      for (int x = 0; x < camera.width; ++x) {
+        candidates.clear();
+        for (std::size_t k = 0; k < footprints.size(); ++k)
+          if (x >= footprints[k].lo[y] && x <= footprints[k].hi[y])
+            candidates.push_back(static_cast<int>(k));
+        const bool board_here =
+            plate_footprint && x >= plate_footprint->lo[y] && x <= plate_footprint->hi[y];
+        if (candidates.empty() && !board_here) continue;
+        double sum = 0.0;
+        for (int j = 0; j < ss; ++j)
+          for (int i = 0; i < ss; ++i) {
+            const Eigen::Vector3d d =
+                ray(camera, x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss);
+            Hit hit;
+            hit.value = row[x];
+            for (const int k : candidates) {
+              Eigen::Vector3d n;
+              const double t = intersect(cylinders[k], d, &n);
+              if (t < hit.t) hit = {t, shade(kRodAlbedo, kRodAmbient, n, d)};
+            }
+            if (board_here) {
+              Eigen::Vector2d p_T;
+              const double t = intersect(*plate, d, &p_T);
+              if (t < hit.t) {
+                const Eigen::Vector3d n = plate->R.col(2);
+                if (plate->facing) {
+                  const double texel =
+                      bilinear(texture, (p_T.x() - plate->lo.x()) * texture_ppm - 0.5,
+                               (p_T.y() - plate->lo.y()) * texture_ppm - 0.5) /
+                      255.0;
+                  hit = {t, shade(kBoardBlack + texel * (kBoardWhite - kBoardBlack), kBoardAmbient,
+                                  n, d)};
+                } else {
+                  hit = {t, shade(kBoardBack, kBoardAmbient, n, d)};
+                }
+              }
+            }
+            sum += hit.value;
+          }
+        row[x] = static_cast<float>(sum / (ss * ss));
+      }
+    }
+  });
+
+  // Visible fraction of each rod axis: samples inside the image whose ray from C meets
+  // no other rod and not the board before it.
+  constexpr int kVisibilitySamples = 100;
+  for (std::size_t k = 0; k < cylinders.size(); ++k) {
+    int visible = 0;
+    for (int s = 0; s < kVisibilitySamples; ++s) {
+      const Eigen::Vector3d p =
+          cylinders[k].A + (cylinders[k].L * (s + 0.5) / kVisibilitySamples) * cylinders[k].u;
+      const std::optional<Eigen::Vector2d> px =
+          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
+      if (!px || px->x() < -0.5 || px->y() < -0.5 || px->x() > camera.width - 0.5 ||
+          px->y() > camera.height - 0.5)
+        continue;
+      bool hidden = false;
+      for (std::size_t j = 0; j < cylinders.size() && !hidden; ++j)
+        hidden = j != k && intersect(cylinders[j], p, nullptr) < 1.0;
+      if (!hidden && plate) hidden = intersect(*plate, p, nullptr) < 1.0;
+      if (!hidden) ++visible;
+    }
+    out.rods[k].visible_fraction = static_cast<double>(visible) / kVisibilitySamples;
+  }
+
+  // Optics and sensor: blur, then noise, then 8-bit.
+  if (options.blur_sigma_px > 0.0)
+    cv::GaussianBlur(image, image, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px,
+                     cv::BORDER_REPLICATE);
+  if (options.noise_sd > 0.0) {
+    cv::Mat noise(image.size(), CV_32FC1);
+    cv::RNG rng(options.seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, options.noise_sd);
+    image += noise;
+  }
+  image.convertTo(out.image, CV_8UC1);  // rounds and saturates to [0, 255]
+  return out;
+}
+
+}  // namespace pmcal

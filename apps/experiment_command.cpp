@@ -1,0 +1,94 @@
+// pmcal experiment [CONFIG.yaml] [-o REPORT_DIR]: a comparative calibration campaign
+// (docs/experiments.md); without CONFIG, the paper's I4 experiment.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "pmcal/error.hpp"
+#include "pmcal/experiment.hpp"
+
+namespace pmcal::cli {
+
+namespace {
+struct ExperimentCliOptions {
+  std::filesystem::path config;
+  std::filesystem::path output = "experiment-report";
+  std::vector<std::filesystem::path> merge;
+  int trials = -1, threads = 0;
+  long long seed = -1;
+  std::string shard;
+  bool keep_images = false, print_default = false;
+};
+
+std::pair<int, int> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  try {
+    PMCAL_THROW_UNLESS(slash != std::string::npos, InputError, "");
+    std::size_t a = 0, b = 0;
+    const int k = std::stoi(s.substr(0, slash), &a), n = std::stoi(s.substr(slash + 1), &b);
+    PMCAL_THROW_UNLESS(a == slash && b == s.size() - slash - 1 && n >= 1 && k >= 1 && k <= n,
+                       InputError, "");
+    return {k, n};
+  } catch (const std::exception&) {
+    throw InputError(fmt::format("--shard '{}': expected K/N with 1 <= K <= N, e.g. 2/4", s));
+  }
+}
+}  // namespace
+
+Action add_experiment_command(CLI::App& app, const Globals& globals) {
+  auto opt = std::make_shared<ExperimentCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment", "Run a comparative calibration campaign (default: the paper's I4 experiment)");
+  cmd->add_option("config", opt->config,
+                  "Experiment configuration (docs/experiments.md); none: the built-in default");
+  cmd->add_option("-o,--output", opt->output,
+                  "Report folder (results.json, CSV tables, report.md, plots)");
+  cmd->add_option("--trials", opt->trials,
+                  "Monte Carlo trials per noise level (overrides the configuration)");
+  cmd->add_option("--threads", opt->threads, "Threads (0: all cores)");
+  cmd->add_option("--seed", opt->seed, "Campaign seed (overrides the configuration)");
+  cmd->add_option("--shard", opt->shard, "Run shard K of N (K/N): trials i with i mod N = K - 1");
+  cmd->add_option("--merge", opt->merge, "Merge the reports of shard runs (folders) into -o")
+      ->expected(1, -1);
+  cmd->add_flag("--keep-images", opt->keep_images,
+                "Keep trial 0's images and dataset in REPORT_DIR/trial0");
+  cmd->add_flag("--print-default", opt->print_default,
+                "Print the built-in default configuration and exit");
+  return [&globals, opt]() {
+    const bool tty = ::isatty(::fileno(stderr)) != 0;
+    if (opt->print_default) {
+      std::cout << default_experiment_text();
+      return 0;
+    }
+    if (!opt->merge.empty()) {
+      PMCAL_THROW_UNLESS(opt->config.empty() && opt->shard.empty(), InputError,
+                         "--merge takes shard folders only (no CONFIG, no --shard)");
+      std::cout << merge_experiments(opt->merge, opt->output, &std::cerr);
+      std::cout << fmt::format("wrote {}\n", (opt->output / "report.md").string());
+      return 0;
+    }
+    const PluginLoader loader = globals.loader();
+    ExperimentOptions options;
+    options.report_dir = opt->output;
+    if (opt->trials >= 0) options.trials = opt->trials;
+    if (opt->seed >= 0) options.seed = static_cast<std::uint64_t>(opt->seed);
+    options.threads = opt->threads;
+    if (!opt->shard.empty()) std::tie(options.shard, options.shards) = parse_shard(opt->shard);
+    options.keep_images = opt->keep_images;
+    options.progress_bar = tty;
+    options.log = &std::cerr;
+    PMCAL_THROW_UNLESS(opt->config.empty() || std::filesystem::is_regular_file(opt->config),
+                       InputError, "no experiment configuration '{}'", opt->config.string());
+    const ExperimentConfig config = opt->config.empty()
+                                        ? default_experiment(loader)
+                                        : read_experiment_config(loader, opt->config);
+    std::cout << run_experiment(loader, config, options);
+    std::cout << fmt::format("wrote {}\n", (opt->output / "report.md").string());
+    return 0;
+  };
+}
+
+}  // namespace pmcal::cli

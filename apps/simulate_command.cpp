@@ -1,0 +1,70 @@
+// pmcal simulate SCENE.yaml -o DATASET: a simulated calibration session written as
+// a dataset (docs/dataset.md), with its ground truth in DATASET/truth/.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "pmcal/error.hpp"
+#include "pmcal/io.hpp"
+#include "pmcal/session.hpp"
+
+namespace pmcal::cli {
+
+namespace {
+struct SimulateOptions {
+  std::filesystem::path scene, output;
+  int threads = 0;
+};
+}  // namespace
+
+Action add_simulate_command(CLI::App& app, const Globals& globals) {
+  auto opt = std::make_shared<SimulateOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Simulate a calibration session and write it as a dataset");
+  cmd->add_option("scene", opt->scene,
+                  "Session file: a scene (docs/rendering.md) plus truth, pose_sets, "
+                  "measurement, noise, seed (docs/experiments.md)")
+      ->required();
+  cmd->add_option("-o,--output", opt->output, "Dataset directory to write")->required();
+  cmd->add_option("--threads", opt->threads, "Rendering threads (0: all cores)");
+  return [&globals, opt]() {
+    PMCAL_THROW_UNLESS(std::filesystem::is_regular_file(opt->scene), InputError,
+                       "no scene file '{}'", opt->scene.string());
+    YAML::Node doc;
+    try {
+      doc = YAML::LoadFile(opt->scene.string());
+    } catch (const YAML::Exception& e) {
+      throw InputError(
+          fmt::format("{}:{}: not valid YAML: {}", opt->scene.string(), e.mark.line + 1, e.msg));
+    }
+    const PluginLoader loader = globals.loader();
+    const SessionSpec spec = parse_session(loader, doc, opt->scene);
+    check_visibility(spec, opt->scene);
+    const std::vector<Sample> joints = session_joints(spec);
+    const std::vector<Sample> truth = true_observations(spec, joints, spec.noise);
+    const int threads = opt->threads > 0
+                            ? opt->threads
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    std::filesystem::create_directories(opt->output);
+    if (spec.images) {
+      render_images(spec, joints, opt->output / "images", threads);
+      write_session_dataset(spec, joints, truth, opt->output, true);
+      std::cout << fmt::format(
+          "{}: {} images rendered to {}; run `pmcal observe {}` for the observations\n",
+          spec.model->name(), joints.size(), (opt->output / "images").string(),
+          opt->output.string());
+    } else {
+      const std::vector<Sample> samples =
+          direct_observations(spec, joints, spec.noise, spec.seed ^ 0x6e6f697365ull);
+      write_session_dataset(spec, samples, truth, opt->output, false);
+      std::cout << fmt::format("{}: {} samples with direct observations written to {}\n",
+                               spec.model->name(), samples.size(), opt->output.string());
+    }
+    return 0;
+  };
+}
+
+}  // namespace pmcal::cli

@@ -1,0 +1,22 @@
+# The built-in default of `pmcal experiment` written out (see `pmcal experiment
+# --print-default`): the paper's I4 experiment (Renaud et al. 2004, section IV),
+# simulated. The scene fields camera, camera_pose and render are left out, so the
+# built-in I4 scene's are used: the paper's 1024 x 768 camera with a 3.6 mm lens
+# seeing the four legs and the board. The nominal geometry is the mechanism's
+# (Table I, a priori).
+mechanism: i4
+# A ChArUco board, 40 x 30 cm, centred 5 cm under the end-effector: its corners are
+# found even where a rod crosses the board in the image.
+board: charuco:8x6:0.05:0.037
+board_pose: centred
+truth:  # the combinations the paper identified with the proposed method (Table I)
+  parameters: {L: 0.9949, D: 0.0703, q02: 1.3886, q04: 1.3890}
+pose_sets: {base_rotation: 20, base_translation: 20, identification: 20, validation: 10,
+            line: 11, line_length: 0.5, locked: 3}
+measurement: images   # trial 0 through rendered images and the observers
+noise: matched        # Monte Carlo trials: the noise the observers achieved in trial 0
+seed: 1
+methods: [ikm, legs4, legs, jacobian, joint]
+proposed: jacobian
+trials: 200
+noise_scales: [1]

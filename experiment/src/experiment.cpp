@@ -1,3 +1,4 @@
+#include <limits>
 #include "pmcal/experiment.hpp"
 
 #include <ceres/version.h>
@@ -221,7 +222,16 @@ struct Campaign {
         C(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) =
             c[static_cast<Eigen::Index>(id.estimated[i])];
     }
-    return (C * id.covariance * C.transpose()).diagonal().cwiseSqrt();
+    Eigen::VectorXd sd = (C * id.covariance * C.transpose()).diagonal().cwiseSqrt();
+    // A combination along a direction the data do not see is not identified: no sd.
+    for (const Combination& n : id.identifiability.unidentifiable) {
+      const Eigen::VectorXd d = n.vector(names).normalized();
+      for (std::size_t k = 0; k < combinations.size(); ++k) {
+        const Eigen::VectorXd c = combinations[k].vector(names).normalized();
+        if (std::abs(c.dot(d)) > 1e-6) sd[static_cast<Eigen::Index>(k)] = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+    return sd;
   }
 };
 

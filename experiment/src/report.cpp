@@ -22,6 +22,9 @@ using json = nlohmann::json;
 
 namespace {
 
+/// A number of results.json, or NaN where it holds null (a NaN written out).
+double number_or_nan(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
 double quantile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -105,7 +108,7 @@ json summarise(const json& r) {
         if (std::isfinite(num(e, "variance_factor"))) vf.push_back(num(e, "variance_factor"));
         for (std::size_t k = 0; k < combos.size(); ++k) {
           err[k].push_back(e["combinations"][k].get<double>() - combos[k]["true"].get<double>());
-          if (e.contains("sd")) sd[k].push_back(e["sd"][k].get<double>());
+          if (e.contains("sd")) sd[k].push_back(number_or_nan(e["sd"][k]));
         }
       }
       m["failed"] = failed;
@@ -224,9 +227,12 @@ std::string tables(const json& r) {
       }
       for (std::size_t k = 0; k < combos.size(); ++k) {
         const double v = e["combinations"][k];
-        out += e.contains("sd")
-                   ? fmt::format(" {:>12.5f} +- {:>6.3f}", v, 1e3 * e["sd"][k].get<double>())
-                   : fmt::format(" {:>22.5f}", v);
+        if (e.contains("sd") && std::isnan(number_or_nan(e["sd"][k])))  // not identified
+          out += fmt::format(" {:>12.5f} (not ident.)", v);
+        else
+          out += e.contains("sd")
+                     ? fmt::format(" {:>12.5f} +- {:>6.3f}", v, 1e3 * e["sd"][k].get<double>())
+                     : fmt::format(" {:>22.5f}", v);
       }
       out += "\n";
     }
@@ -334,7 +340,7 @@ void write_csvs(const json& r, const fs::path& dir) {
       for (std::size_t k = 0; k < combos.size(); ++k) {
         trials +=
             "," + (e.contains("combinations") ? csv_num(e["combinations"][k].get<double>()) : "");
-        trials += "," + (e.contains("sd") ? csv_num(e["sd"][k].get<double>()) : "");
+        trials += "," + (e.contains("sd") && !std::isnan(number_or_nan(e["sd"][k])) ? csv_num(e["sd"][k].get<double>()) : "");
       }
       std::string err = e.contains("error") ? e["error"].get<std::string>() : "";
       std::replace(err.begin(), err.end(), ',', ';');

@@ -5,11 +5,13 @@
 //
 // Columns: board corner RMS error (px), board position and rotation errors (RMS
 // over poses, mm and mrad), rod direction error (RMS over rods and poses, mrad),
-// rod line position error (RMS, mm) and the fraction of rods measured.
+// rod line position error (RMS, mm) and the fraction of rods measured; then the rod
+// direction error per rod and per leg at noise 1 and blur 0.7 px.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "i4_kernel.hpp"
 #include "pmcal/observer.hpp"
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
 
   std::printf("%-6s %-6s %8s %8s %8s %8s %8s %8s %8s\n", "noise", "blur", "boards", "corner",
               "pos_mm", "rot_mrad", "u_mrad", "p_mm", "rods");
+  // Per rod, at noise 1 grey level and blur 0.7 px: direction error RMS (mrad) and count.
+  std::vector<double> rod_ss(8, 0.0);
+  std::vector<int> rod_n(8, 0);
   for (const double noise : {1.0, 2.0, 4.0}) {
     for (const double blur : {0.0, 0.7, 1.5}) {
       std::mt19937_64 rng(7);
@@ -75,6 +80,10 @@ int main(int argc, char** argv) {
           const pmcal::RodTruth& t = r.rods[static_cast<std::size_t>(obs.rod)];
           const double a = std::acos(std::min(1.0, obs.u_C.dot(t.u_C)));
           u_ss += a * a;
+          if (noise == 1.0 && blur == 0.7 && obs.rod >= 0 && obs.rod < 8) {
+            rod_ss[static_cast<std::size_t>(obs.rod)] += a * a;
+            ++rod_n[static_cast<std::size_t>(obs.rod)];
+          }
           p_ss += (obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C)).squaredNorm();
           ++rods;
         }
@@ -85,6 +94,14 @@ int main(int argc, char** argv) {
                   1e3 * rms(rot_ss, boards), 1e3 * rms(u_ss, rods), 1e3 * rms(p_ss, rods),
                   100.0 * rods / std::max(1, rods_total));
     }
+  }
+  std::printf("\nrod direction error at noise 1, blur 0.7 (mrad RMS, poses measured)\n");
+  for (int leg = 0; leg < 4; ++leg) {
+    const auto a = static_cast<std::size_t>(2 * leg), b = a + 1;
+    const auto rms = [](double ss, int n) { return n > 0 ? 1e3 * std::sqrt(ss / n) : NAN; };
+    std::printf("leg %d: rod %zu %6.2f (%d)  rod %zu %6.2f (%d)  leg %6.2f\n", leg + 1, a,
+                rms(rod_ss[a], rod_n[a]), rod_n[a], b, rms(rod_ss[b], rod_n[b]), rod_n[b],
+                rms(rod_ss[a] + rod_ss[b], rod_n[a] + rod_n[b]));
   }
   return 0;
 }

@@ -20,6 +20,7 @@
 #include "pmcal/observer.hpp"
 #include "pmcal/renderer.hpp"
 #include "pmcal/scene_file.hpp"
+#include "pmcal/so3.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
@@ -82,11 +83,6 @@ Sample sample_of(const Scene& s) {
   sample.image = "test";
   sample.q = s.q;
   return sample;
-}
-
-Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
 }
 
 }  // namespace

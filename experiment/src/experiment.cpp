@@ -1,4 +1,3 @@
-#include <limits>
 #include "pmcal/experiment.hpp"
 
 #include <ceres/version.h>
@@ -9,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/version.hpp>
@@ -20,6 +20,7 @@
 #include "pmcal/io.hpp"
 #include "pmcal/legs_four_step.hpp"
 #include "pmcal/observe.hpp"
+#include "pmcal/so3.hpp"
 #include "report.hpp"
 #include "yaml_fields.hpp"
 
@@ -241,15 +242,6 @@ json vec(const Eigen::VectorXd& v) {
   return a;
 }
 json vec3(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
-
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double a = w.norm();
-  return a < 1e-300 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
-Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
 
 /// The camera pose and board offset that best explain the board poses of `samples`
 /// with geometry `xi` fixed: Gauss-Newton on X_CT = X_CB X_BE(DKM(q)) X_ET, each pose

@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 
 #include "pmcal/error.hpp"
+#include "pmcal/so3.hpp"
 
 namespace pmcal {
 
@@ -15,18 +16,6 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
   S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return S;
-}
-
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d R;
-  ceres::AngleAxisToRotationMatrix(w.data(), R.data());
-  return R;
-}
-
-Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  Eigen::Vector3d w;
-  ceres::RotationMatrixToAngleAxis(R.data(), w.data());
-  return w;
 }
 
 /// Inverse of the left Jacobian of SO(3): d log(exp(a) exp(e)) / da at a = 0.

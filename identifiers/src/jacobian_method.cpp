@@ -6,15 +6,11 @@
 #include <Eigen/Eigenvalues>
 
 #include "pmcal/error.hpp"
+#include "pmcal/so3.hpp"
 
 namespace pmcal {
 
 namespace {
-
-Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
 
 void require_boards(const std::vector<const Sample*>& samples, const char* set) {
   int boards = 0;

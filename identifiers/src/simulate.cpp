@@ -3,17 +3,13 @@
 #include <algorithm>
 
 #include "pmcal/error.hpp"
+#include "pmcal/so3.hpp"
 
 namespace pmcal {
 
 namespace {
 constexpr double kSigmaFloor = 1e-9;  // weights stay finite for noise-free data
 
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
 }  // namespace
 
 Sample observe(const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,

@@ -10,9 +10,11 @@
 
 #include "pmcal/error.hpp"
 #include "pmcal/observer.hpp"
+#include "pmcal/so3.hpp"
 
 namespace {
 
+using pmcal::log_so3;
 using pmcal::ObserverReport;
 
 /// Reprojection RMS above this (px) rejects a pose.
@@ -30,11 +32,6 @@ Eigen::Matrix3d rotation(const cv::Vec3d& rvec) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) out(i, j) = R(i, j);
   return out;
-}
-
-Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
 }
 
 class BoardObserver final : public pmcal::Observer {

@@ -17,6 +17,7 @@
 #include "pmcal/frame_terms.hpp"
 #include "pmcal/io.hpp"
 #include "pmcal/observer.hpp"
+#include "pmcal/so3.hpp"
 
 namespace fs = std::filesystem;
 
@@ -83,12 +84,6 @@ double limb_score(const MechanismModel& model, const Eigen::VectorXd& xi, const 
     }
   }
   return count > 0 ? sum / count : 0.0;
-}
-
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  return angle < 1e-15 ? Eigen::Matrix3d::Identity()
-                       : Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
 }
 
 /// Refines initial_setup's estimate (from positions only) with the board rotations

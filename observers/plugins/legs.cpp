@@ -169,11 +169,7 @@ class LegsObserver final : public pmcal::Observer {
 
   ObserverReport observe(const pmcal::ObserverContext& c, const cv::Mat& grey,
                          pmcal::Sample& sample, cv::Mat* overlay) const override {
-    PMCAL_THROW_UNLESS(
-        grey.type() == CV_8UC1 && grey.cols == c.camera.width && grey.rows == c.camera.height,
-        pmcal::InputError,
-        "image '{}': expected an 8-bit grey image of {} x {} pixels, got {} x {} (type {})",
-        sample.image, c.camera.width, c.camera.height, grey.cols, grey.rows, grey.type());
+    pmcal::check_observer_image(c, grey, sample);
     PMCAL_THROW_UNLESS(c.model != nullptr && c.setup.has_value(), pmcal::InputError,
                        "image '{}': the legs observer needs the mechanism and the camera pose",
                        sample.image);

@@ -49,6 +49,10 @@ class Observer : public PluginObject {
                                  Sample& sample, cv::Mat* overlay) const = 0;
 };
 
+/// Throws InputError, naming the sample's image, unless `grey` is an 8-bit grey image
+/// of the camera's size: the check every observer makes first.
+void check_observer_image(const ObserverContext& context, const cv::Mat& grey, const Sample& sample);
+
 /// Loads the observer plugin `name` (file pmcal_observer_<name>.so).
 std::shared_ptr<const Observer> load_observer(const PluginLoader& loader, const std::string& name);
 

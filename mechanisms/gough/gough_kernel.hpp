@@ -38,7 +38,8 @@ struct GoughKernel {
       const double a[3] = {0.5 * std::cos(angle), 0.5 * std::sin(angle), 0.0};
       for (int k = 0; k < 3; ++k)
         info.push_back({fmt::format("a{}_{}", i + 1, axes[k]), a[k], "m",
-                        fmt::format("base anchor of leg {}, in the base frame", i + 1)});
+                        fmt::format("base anchor of leg {}, in the base frame", i + 1),
+                        FixesFrame(i, k)});
     }
     for (int i = 0; i < 6; ++i) {
       const int pair = ((i + 5) % 6) / 2;  // legs 2,3 -> 60 deg; 4,5 -> 180; 6,1 -> 300
@@ -47,7 +48,8 @@ struct GoughKernel {
       const double b[3] = {0.3 * std::cos(angle), 0.3 * std::sin(angle), 0.0};
       for (int k = 0; k < 3; ++k)
         info.push_back({fmt::format("b{}_{}", i + 1, axes[k]), b[k], "m",
-                        fmt::format("platform anchor of leg {}, in the platform frame", i + 1)});
+                        fmt::format("platform anchor of leg {}, in the platform frame", i + 1),
+                        FixesFrame(i, k)});
     }
     for (int i = 0; i < 6; ++i)
       info.push_back({fmt::format("l0_{}", i + 1), 0.75, "m",
@@ -55,6 +57,11 @@ struct GoughKernel {
     info.push_back({"leg_radius", 0.02, "m", "radius of the leg cylinders", true, 0.0});
     return info;
   }
+  /// Whether coordinate k of anchor i is one of the six that place its frame
+  /// (anchor 1, x and z of anchor 2, z of anchor 3): fixed by default, because a
+  /// camera sees neither frame (docs/mechanisms/gough.md, Identifiability).
+  static bool FixesFrame(int i, int k) { return i == 0 || (i == 1 && k != 1) || (i == 2 && k == 2); }
+
   static PoseBox Workspace() {
     Eigen::VectorXd lower(6), upper(6);
     lower << -0.10, -0.10, 0.75, -0.15, -0.15, -0.20;

@@ -125,6 +125,8 @@ TEST_CASE("pmcal identifiability finds the I4's four combinations and names what
   CHECK_THAT(far.err, Catch::Contains("row 1 (line 2)"));
   const Run gough = run_pmcal(fmt::format("identifiability gough --poses '{}'",
                                           write("id_g.csv", "x,y,z,rx,ry,rz\n0,0,0.85,0,0,0\n").string()));
-  CHECK(gough.exit_code != 0);
-  CHECK_THAT(gough.err, Catch::Contains("Jacobian from leg directions; 'gough' does not"));
+  // One pose: six leg lines, 4 values each, less the camera pose, cannot fix 30 parameters.
+  CHECK(gough.exit_code == 0);
+  CHECK_THAT(gough.out, Catch::Contains("of 30 free parameters"));
+  CHECK_THAT(gough.out, Catch::Contains("rank 18 of 30"));
 }

@@ -1,5 +1,7 @@
-// The Jacobian method's term (eq. 8): base axes from the board (step 1), then the
-// measured Jacobians of the identification samples.
+// The Jacobian method's term (eq. 8). For mechanisms that write J from leg
+// directions (the I4, eq. 4; the H4): base axes from the board (step 1), then the
+// measured Jacobians of the identification samples. For mechanisms whose J rows
+// are their legs' lines (a Gough-Stewart platform): each observed line is a row.
 #include "pmcal/error_term.hpp"
 #include "pmcal/jacobian_method.hpp"
 
@@ -13,13 +15,33 @@ class JacobianTerm final : public pmcal::ErrorTerm {
   std::vector<pmcal::ResidualBlock> blocks(const pmcal::TermContext& c,
                                            const std::vector<const pmcal::Sample*>& samples) const override {
     using namespace pmcal;
-    const BaseAxes axes = estimate_base_axes(c.model, c.xi, select(c.all, sets::kBaseRotation),
-                                             select(c.all, sets::kBaseTranslation), c.model.pose_dim() - 1);
-    return jacobian_blocks(c.model, measure_jacobians(c.model, c.xi, axes, samples));
+    if (c.model.has_jacobian_from_directions()) {
+      // Equal actuator displacements move along x_B for the I4, along z_B for the H4;
+      // then x_B comes from the camera pose estimated with the start geometry.
+      const PoseBox box = c.model.workspace_box();
+      const Eigen::VectorXd centre = (box.lower + box.upper) / 2;
+      Eigen::MatrixXd dtwist_dX;
+      c.model.end_effector(c.xi, centre, &dtwist_dX);
+      const Eigen::VectorXd dX = c.model.jacobian(c.xi, centre).colPivHouseholderQr().solve(
+          Eigen::VectorXd::Ones(c.model.num_actuators()));
+      const Eigen::Vector3d travel_B = dtwist_dX.topRows<3>() * dX;
+      const Eigen::Matrix3d R_CB = c.unknowns.reference.X_CB.linear();
+      const bool along_z = std::abs(travel_B.normalized().z()) > 0.99;
+      const BaseAxes axes = estimate_base_axes(c.model, c.xi, select(c.all, sets::kBaseRotation),
+                                               select(c.all, sets::kBaseTranslation),
+                                               c.model.pose_dim() - 1, along_z ? &R_CB : nullptr);
+      return jacobian_blocks(c.model, measure_jacobians(c.model, c.xi, axes, samples));
+    }
+    PMCAL_THROW_UNLESS(jacobian_rows_are_leg_lines(c.model, c.xi), InputError,
+                       "the Jacobian method needs the Jacobian from the legs: mechanism '{}' neither "
+                       "writes it from leg directions (JacobianFromDirections) nor has rows equal to "
+                       "its legs' lines",
+                       c.model.name());
+    return line_jacobian_blocks(c.model, c.xi, c.unknowns, samples);
   }
 };
 
 }  // namespace
 
 PMCAL_IDENTIFIER_PLUGIN(JacobianTerm, "jacobian", "1.0.0",
-                        "Jacobian matrix from leg directions and base axes (Renaud et al. 2004, eq. 8)")
+                        "Jacobian matrix from leg lines (Renaud et al. 2004, eq. 8; Pluecker rows for Gough-Stewart)")

@@ -182,7 +182,10 @@ Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
                      "locating the camera needs at least 3 board poses, got {}", count);
   Setup setup;
   Eigen::Vector3d p_ET = Eigen::Vector3d::Zero();
-  for (int pass = 0; pass < 3; ++pass) {
+  // Alternate the two until the board offset settles (linear convergence; noise-free
+  // poses are then explained exactly).
+  for (int pass = 0; pass < 200; ++pass) {
+    const Eigen::Vector3d p_ET_before = p_ET;
     // Rotation: Kabsch between the board origins predicted in R_B and measured in R_C.
     std::vector<Eigen::Vector3d> P(count), Q(count);
     Eigen::Vector3d P_mean = Eigen::Vector3d::Zero(), Q_mean = Eigen::Vector3d::Zero();
@@ -214,6 +217,7 @@ Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
     p_ET = x.tail<3>();
     setup.X_CB.linear() = R_CB;
     setup.X_CB.translation() = x.head<3>();
+    if (pass > 0 && (p_ET - p_ET_before).norm() < 1e-13) break;
   }
   // Board orientation: chordal mean of R_ET_k = R_BE_k^T R_CB^T R_CT_k.
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
@@ -322,6 +326,109 @@ std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUn
         }
         return e.r;
       });
+  return blocks;
+}
+
+namespace {
+
+/// One rod's row of the twist-space Jacobian (section "Gough-Stewart" of
+/// docs/identification.md): the model's (u, B x u) minus the measured one, the
+/// observed line put in R_B by the camera unknowns. Derivatives over the camera
+/// unknowns (6), the rod ends A, B in R_B (6) and the measurement noise (6:
+/// direction, then the line's point nearest the camera centre).
+struct LineRowEvaluation {
+  Eigen::VectorXd raw;
+  Eigen::MatrixXd d_camera, d_ends, d_noise;
+};
+
+LineRowEvaluation evaluate_line_row(const Setup& ref, const Eigen::VectorXd& nu,
+                                    const Eigen::Vector3d& A_B, const Eigen::Vector3d& B_B,
+                                    const RodObservation& obs) {
+  using Jet = ceres::Jet<double, 18>;
+  Eigen::Matrix<Jet, 18, 1> v;
+  for (int k = 0; k < 6; ++k) v[k] = Jet(nu[k], k);
+  for (int k = 0; k < 3; ++k) {
+    v[6 + k] = Jet(A_B[k], 6 + k);
+    v[9 + k] = Jet(B_B[k], 9 + k);
+    v[12 + k] = Jet(0.0, 12 + k);
+    v[15 + k] = Jet(0.0, 15 + k);
+  }
+  const Matrix3<Jet> R_CB = exp_so3<Jet>(v.segment<3>(0)) * ref.X_CB.linear().cast<Jet>();
+  const Vector3<Jet> p_CB = ref.X_CB.translation().cast<Jet>() + v.segment<3>(3);
+  // Measured line: direction u and the point nearest the camera centre, p = u x m.
+  const Vector3<Jet> u_C = (obs.u_C.cast<Jet>() + v.segment<3>(12)).normalized();
+  const Vector3<Jet> u_B = R_CB.transpose() * u_C;
+  // Model row: the rod's Pluecker coordinates about the base origin.
+  const Vector3<Jet> u_model = (v.segment<3>(9) - v.segment<3>(6)).normalized();
+  std::vector<Jet> r(u_model.data(), u_model.data() + 3);
+  for (int k = 0; k < 3; ++k) r[k] -= u_B[k];
+  if (obs.m_C) {
+    const Vector3<Jet> p_C = obs.u_C.cross(*obs.m_C).cast<Jet>() + v.segment<3>(15);
+    const Vector3<Jet> m_B = (R_CB.transpose() * (p_C - p_CB)).cross(u_B);
+    const Vector3<Jet> m_model = v.segment<3>(9).cross(u_model);
+    for (int k = 0; k < 3; ++k) r.push_back(m_model[k] - m_B[k]);
+  }
+  LineRowEvaluation out;
+  const auto rows = static_cast<Eigen::Index>(r.size());
+  out.raw.resize(rows);
+  out.d_camera.resize(rows, 6);
+  out.d_ends.resize(rows, 6);
+  out.d_noise.resize(rows, 6);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Jet& e = r[static_cast<std::size_t>(i)];
+    out.raw[i] = e.a;
+    out.d_camera.row(i) = e.v.segment<6>(0).transpose();
+    out.d_ends.row(i) = e.v.segment<6>(6).transpose();
+    out.d_noise.row(i) = e.v.segment<6>(12).transpose();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ResidualBlock> line_jacobian_blocks(const MechanismModel& model,
+                                                const Eigen::VectorXd& xi_start,
+                                                const FrameUnknowns& unknowns,
+                                                const std::vector<const Sample*>& samples) {
+  std::vector<ResidualBlock> blocks;
+  const Eigen::VectorXd nu0 = Eigen::VectorXd::Zero(12);
+  for (const Sample* s : samples) {
+    if (s->rods.empty()) continue;
+    // Weights fixed where the estimation starts: the nominal model at the reference setup.
+    std::vector<Rod> rods;
+    try {
+      rods = model.legs(xi_start, model.dkm(xi_start, s->q));
+    } catch (const WorkspaceError&) {
+      continue;  // the start geometry does not assemble at q: the image is left out
+    }
+    for (const RodObservation& obs : s->rods) {
+      PMCAL_THROW_UNLESS(obs.rod >= 0 && obs.rod < static_cast<int>(rods.size()), InputError,
+                         "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s->image,
+                         obs.rod, model.name(), rods.size());
+      const LineRowEvaluation start =
+          evaluate_line_row(unknowns.reference, nu0, rods[obs.rod].A, rods[obs.rod].B, obs);
+      Eigen::VectorXd sigma(6);
+      sigma << Eigen::Vector3d::Constant(obs.sigma_u), Eigen::Vector3d::Constant(obs.sigma_m);
+      const Eigen::MatrixXd W = whitening(start.d_noise, sigma);
+      blocks.push_back([&model, ref = unknowns.reference, q = s->q, obs, W](
+                           const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                           Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+        const bool derivatives = dr_dxi || dr_dnu;
+        Eigen::MatrixXd dX_dxi;
+        const Eigen::VectorXd X = model.dkm(xi, q, nullptr, derivatives ? &dX_dxi : nullptr);
+        std::vector<RodJacobians> jac;
+        const std::vector<Rod> rods = model.legs(xi, X, derivatives ? &jac : nullptr);
+        const LineRowEvaluation e = evaluate_line_row(ref, nu, rods[obs.rod].A, rods[obs.rod].B, obs);
+        if (dr_dxi)  // the rod's ends at fixed encoder values: d/dxi + d/dX dX/dxi
+          *dr_dxi = W * e.d_ends * (jac[obs.rod].dAB_dxi + jac[obs.rod].dAB_dX * dX_dxi);
+        if (dr_dnu) {
+          dr_dnu->setZero(W.rows(), nu.size());
+          dr_dnu->leftCols(6) = W * e.d_camera;
+        }
+        return Eigen::VectorXd(W * e.raw);
+      });
+    }
+  }
   return blocks;
 }
 

@@ -1,7 +1,11 @@
 #include "pmcal/jacobian_method.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
@@ -25,9 +29,9 @@ void require_boards(const std::vector<const Sample*>& samples, const char* set) 
 BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& xi_nominal,
                             const std::vector<const Sample*>& rotations,
                             const std::vector<const Sample*>& translations,
-                            int rotation_coordinate) {
+                            int rotation_coordinate, const Eigen::Matrix3d* R_CB_fallback) {
   require_boards(rotations, "base_rotation");
-  require_boards(translations, "base_translation");
+  if (!R_CB_fallback) require_boards(translations, "base_translation");
   const PoseBox box = model.workspace_box();
   const Eigen::VectorXd c = model.jacobian(xi_nominal, (box.lower + box.upper) / 2).col(rotation_coordinate);
 
@@ -55,6 +59,18 @@ BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& 
   for (const auto& [w, dtheta] : axes) sign += w.dot(z) * dtheta;
   if (sign < 0) z = -z;
 
+  BaseAxes out;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  if (R_CB_fallback) {
+    // Equal displacements do not move along x_B (an H4's run along z_B): x_B from the
+    // camera pose estimated with the nominal geometry.
+    x = R_CB_fallback->col(0);
+    out.axes_angle_error = std::abs(std::asin(std::clamp(x.dot(z), -1.0, 1.0)));
+    x = (x - x.dot(z) * z).normalized();
+    out.R_CB << x, z.cross(x), z;
+    out.refine = true;
+    return out;
+  }
   // x_B: least-squares direction of board travel against the common actuator displacement.
   Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
   double d_mean = 0;
@@ -67,7 +83,6 @@ BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& 
   }
   p_mean /= static_cast<double>(travel.size());
   d_mean /= static_cast<double>(travel.size());
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
   double dd = 0;
   for (const auto& [p, d] : travel) {
     x += (d - d_mean) * (p - p_mean);
@@ -77,7 +92,6 @@ BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& 
                      "the 'base_translation' set does not move the actuators: x_B is undetermined");
   x.normalize();
 
-  BaseAxes out;
   out.axes_angle_error = std::abs(std::asin(std::clamp(x.dot(z), -1.0, 1.0)));
   x = (x - x.dot(z) * z).normalized();
   out.R_CB.col(0) = x;
@@ -124,9 +138,15 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
     const Eigen::MatrixXd J = model.jacobian_from_directions(xi_nominal, u, &dJ_du);
     MeasuredJacobian m;
     m.q = s->q;
+    if (axes.refine) {
+      for (const Eigen::Vector3d& u_B : u) m.u_C.push_back(axes.R_CB * u_B);
+      m.R_CB = axes.R_CB;
+      m.xi_nominal = xi_nominal;
+    }
     const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
+    // The entries the directions determine: finite, and not constants of the mechanism.
     for (int k = 0; k < dJ_du.rows(); ++k)
-      if (dJ_du.row(k).cwiseAbs().maxCoeff() > 0) m.entries.push_back(k);
+      if (std::isfinite(Jr.data()[k]) && dJ_du.row(k).cwiseAbs().maxCoeff() > 0) m.entries.push_back(k);
     m.J_image.resize(static_cast<Eigen::Index>(m.entries.size()));
     Eigen::MatrixXd G(m.entries.size(), dJ_du.cols());
     for (std::size_t e = 0; e < m.entries.size(); ++e) {
@@ -143,15 +163,93 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
   return out;
 }
 
+bool jacobian_rows_are_leg_lines(const MechanismModel& model, const Eigen::VectorXd& xi) {
+  const int n = model.num_actuators();
+  const PoseBox box = model.workspace_box();
+  const Eigen::VectorXd centre = (box.lower + box.upper) / 2;
+  // The centre and two poses between it and the box corners, where they are reached.
+  int checked = 0;
+  for (const double t : {0.0, 0.3, -0.2}) {
+    const Eigen::VectorXd X = centre + t * (box.upper - box.lower) / 2;
+    Eigen::MatrixXd J, dtwist_dX;
+    std::vector<Rod> rods;
+    Eigen::Isometry3d X_BE;
+    try {
+      J = model.jacobian(xi, X);
+      rods = model.legs(xi, X);
+      X_BE = model.end_effector(xi, X, &dtwist_dX);
+    } catch (const Error&) {
+      continue;
+    }
+    if (static_cast<int>(rods.size()) != n) return false;
+    for (int i = 0; i < n; ++i) {
+      if (rods[i].leg != i) return false;
+      // dq_i = u . dB_i, dB_i = dp + dw x (B_i - p_BE): the row (u, (B_i - p_BE) x u) in twists.
+      const Eigen::Vector3d u = (rods[i].B - rods[i].A).normalized();
+      Eigen::Matrix<double, 1, 6> line;
+      line << u.transpose(), (rods[i].B - X_BE.translation()).cross(u).transpose();
+      const Eigen::RowVectorXd row = line * dtwist_dX;
+      if ((row - J.row(i)).cwiseAbs().maxCoeff() > 1e-9 * (1 + J.row(i).cwiseAbs().maxCoeff()))
+        return false;
+    }
+    ++checked;
+  }
+  return checked > 0;
+}
+
+namespace {
+
+/// J_image[entries] with the base axes exp([w]x) R_CB, and its derivative over w.
+Eigen::VectorXd rotated_image(const MechanismModel& model, const MeasuredJacobian& m,
+                              const Eigen::Vector3d& w, Eigen::MatrixXd* dJ_dw) {
+  using Jet = ceres::Jet<double, 3>;
+  const Eigen::Matrix<Jet, 3, 1> w_j(Jet(w[0], 0), Jet(w[1], 1), Jet(w[2], 2));
+  Eigen::Matrix<Jet, 3, 3> R;
+  ceres::AngleAxisToRotationMatrix(w_j.data(), R.data());
+  const Eigen::Matrix<Jet, 3, 3> R_CB = R * m.R_CB.cast<Jet>();
+  const std::size_t n = m.u_C.size();
+  std::vector<Eigen::Vector3d> u_B(n);
+  Eigen::MatrixXd du_dw(3 * n, 3);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Matrix<Jet, 3, 1> u = R_CB.transpose() * m.u_C[i].cast<Jet>();
+    for (int k = 0; k < 3; ++k) {
+      u_B[i][k] = u[k].a;
+      du_dw.row(static_cast<Eigen::Index>(3 * i) + k) = u[k].v.transpose();
+    }
+  }
+  Eigen::MatrixXd dJ_du;
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J =
+      model.jacobian_from_directions(m.xi_nominal, u_B, &dJ_du);
+  const auto count = static_cast<Eigen::Index>(m.entries.size());
+  Eigen::VectorXd out(count);
+  dJ_dw->resize(count, 3);
+  for (Eigen::Index e = 0; e < count; ++e) {
+    out[e] = J.data()[m.entries[static_cast<std::size_t>(e)]];
+    dJ_dw->row(e) = dJ_du.row(m.entries[static_cast<std::size_t>(e)]) * du_dw;
+  }
+  return out;
+}
+
+}  // namespace
+
 Eigen::VectorXd jacobian_residuals(const MechanismModel& model, const Eigen::VectorXd& xi,
-                                   const MeasuredJacobian& measured, Eigen::MatrixXd* dr_dxi) {
+                                   const MeasuredJacobian& measured, Eigen::MatrixXd* dr_dxi,
+                                   const Eigen::VectorXd* nu, Eigen::MatrixXd* dr_dnu) {
   Eigen::MatrixXd dX_dxi, dJ_dxi, dJ_dX;
   const Eigen::VectorXd X = model.dkm(xi, measured.q, nullptr, dr_dxi ? &dX_dxi : nullptr);
   const Eigen::MatrixXd J = model.jacobian(xi, X, dr_dxi ? &dJ_dxi : nullptr, dr_dxi ? &dJ_dX : nullptr);
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
   const auto count = static_cast<Eigen::Index>(measured.entries.size());
+  Eigen::VectorXd J_image = measured.J_image;
+  Eigen::MatrixXd dJimage_dw;
+  const bool follow = nu && !measured.u_C.empty();
+  if (follow) J_image = rotated_image(model, measured, nu->head<3>(), &dJimage_dw);
+  if (dr_dnu) {
+    dr_dnu->setZero(count, nu ? nu->size() : 12);
+    if (follow) dr_dnu->leftCols(3) = -measured.W * dJimage_dw;
+  }
   Eigen::VectorXd e(count);
-  for (Eigen::Index i = 0; i < count; ++i) e[i] = Jr.data()[measured.entries[i]] - measured.J_image[i];
+  for (Eigen::Index i = 0; i < count; ++i) e[i] = Jr.data()[measured.entries[i]] - J_image[i];
   if (dr_dxi) {
     // The model's J at fixed encoder values: dJ/dxi + dJ/dX dX/dxi.
     const Eigen::MatrixXd total = dJ_dxi + dJ_dX * dX_dxi;
@@ -168,9 +266,7 @@ std::vector<ResidualBlock> jacobian_blocks(const MechanismModel& model,
   for (MeasuredJacobian& m : measured)
     blocks.push_back([&model, m = std::move(m)](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                                                 Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
-      Eigen::VectorXd r = jacobian_residuals(model, xi, m, dr_dxi);
-      if (dr_dnu) dr_dnu->setZero(r.size(), nu.size());
-      return r;
+      return jacobian_residuals(model, xi, m, dr_dxi, &nu, dr_dnu);
     });
   return blocks;
 }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,20 @@ struct H4Kernel {
       row[1] = -dy / rho;
       row[2] = T(1);
       row[3] = row[0] * dBx_dtheta + row[1] * dBy_dtheta;
+    }
+  }
+
+  /// J from measured leg directions u_i (A_i to B_i, in R_B): row i is
+  /// (u_ix / u_iz, u_iy / u_iz, 1, NaN); the theta column also needs d and theta,
+  /// which the directions do not give, so it is left undetermined.
+  template <typename T>
+  static void JacobianFromDirections(const T*, const T* u, T* J) {
+    for (int i = 0; i < 4; ++i) {
+      const T* ui = u + 3 * i;
+      J[4 * i + 0] = ui[0] / ui[2];
+      J[4 * i + 1] = ui[1] / ui[2];
+      J[4 * i + 2] = T(1);
+      J[4 * i + 3] = T(std::numeric_limits<double>::quiet_NaN());
     }
   }
 

@@ -30,7 +30,8 @@
 //     template <typename T> static void PoseFromEndEffector(const T* xi, const T* p, const T* R, T* X);
 //     // Optional: period of each pose coordinate, 0 if none (default: none).
 //     template <typename T> static void PosePeriods(const T* xi, T* period);
-//     // Optional: J from one unit leg direction per leg (3 n values, in R_B).
+//     // Optional: J from one unit leg direction per leg (3 n values, in R_B);
+//     // NaN for the entries that the directions alone do not determine.
 //     template <typename T> static void JacobianFromDirections(const T* xi, const T* u, T* J);
 //     // Optional, both or neither: how the geometry maps onto a URDF (urdf_geometry.hpp,
 //     // docs/urdf.md). Urdf describes xi drawn at pose X; FromUrdf sets every
@@ -338,7 +339,8 @@ class KernelModel final : public MechanismModel {
       }
       Eigen::Matrix<double, n, m, Eigen::RowMajor> J;
       K::JacobianFromDirections(xi.data(), u.data(), J.data());
-      PMCAL_THROW_UNLESS(J.allFinite(), WorkspaceError,
+      // NaN marks an entry the directions do not determine; an infinity is a singularity.
+      PMCAL_THROW_UNLESS(!J.array().isInf().any() && !J.array().isNaN().all(), WorkspaceError,
                          "mechanism '{}': the leg directions give no finite Jacobian (singular)", name_);
       if (dJ_du) {
         using Jet = ceres::Jet<double, 3 * n>;
@@ -348,7 +350,9 @@ class KernelModel final : public MechanismModel {
         std::array<Jet, n * m> J_j;
         K::JacobianFromDirections(xi_j.data(), u_j.data(), J_j.data());
         dJ_du->resize(n * m, 3 * n);
-        for (int k = 0; k < n * m; ++k) dJ_du->row(k) = J_j[k].v.transpose();
+        for (int k = 0; k < n * m; ++k)
+          dJ_du->row(k) = std::isnan(J_j[k].a) ? Eigen::RowVectorXd::Zero(3 * n)
+                                               : Eigen::RowVectorXd(J_j[k].v.transpose());
       }
       return J;
     } else {

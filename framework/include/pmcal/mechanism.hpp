@@ -104,7 +104,8 @@ class MechanismModel : public PluginObject {
   /// Whether the mechanism can write its Jacobian from measured leg directions
   /// alone (what the Jacobian method of Renaud et al. 2004 needs).
   virtual bool has_jacobian_from_directions() const = 0;
-  /// J from one unit direction u_i per leg, in R_B (for the I4, eq. 4). dJ_du is
+  /// J from one unit direction u_i per leg, in R_B (for the I4, eq. 4); NaN where the
+  /// directions alone do not determine an entry (the H4's theta column). dJ_du is
   /// (n m) x (3 n), vec(J) row-major. Throws InputError if the mechanism cannot.
   virtual Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,
                                                    const std::vector<Eigen::Vector3d>& u_B,

@@ -45,4 +45,15 @@ std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::
 std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
                                       const std::vector<const Sample*>& samples);
 
+/// The Jacobian method for mechanisms whose Jacobian rows are their legs' lines
+/// (jacobian_rows_are_leg_lines, jacobian_method.hpp): one block per observed rod,
+/// the model's row (u, B x u) of the twist-space Jacobian, B x u the moment about
+/// R_B's origin, minus the observed line put in R_B by the camera unknowns; whitened
+/// by the covariance the leg noise gives it at `xi_start` (4 residuals, or 2 when only
+/// the direction was measured).
+std::vector<ResidualBlock> line_jacobian_blocks(const MechanismModel& model,
+                                                const Eigen::VectorXd& xi_start,
+                                                const FrameUnknowns& unknowns,
+                                                const std::vector<const Sample*>& samples);
+
 }  // namespace pmcal

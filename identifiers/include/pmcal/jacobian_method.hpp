@@ -22,17 +22,23 @@ namespace pmcal {
 struct BaseAxes {
   Eigen::Matrix3d R_CB = Eigen::Matrix3d::Identity();
   double axes_angle_error = 0;  ///< rad: how far the measured x_B and z_B are from orthogonal
+  /// x_B was not measured but taken from a camera pose estimate: the orientation is
+  /// then refined with the geometry, as the camera-rotation unknowns (frame_terms.hpp).
+  bool refine = false;
 };
 
 /// Step 1 (section III.B.1): z_B is the board's rotation axis over `rotations`
 /// (pure end-effector rotations, signed by the joint motion along the Jacobian's
 /// column `rotation_coordinate`), x_B the board's direction of travel over
 /// `translations` (equal displacements of every actuator), y_B = z_B x x_B.
-/// Throws InputError if a set has fewer than two board poses or does not move.
+/// With `R_CB_fallback` (for mechanisms whose equal displacements run along z_B,
+/// such as the H4), x_B is its x axis made orthogonal to z_B and `translations` is
+/// not read. Throws InputError if a set has fewer than two board poses or does not move.
 BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& xi_nominal,
                             const std::vector<const Sample*>& rotations,
                             const std::vector<const Sample*>& translations,
-                            int rotation_coordinate);
+                            int rotation_coordinate,
+                            const Eigen::Matrix3d* R_CB_fallback = nullptr);
 
 /// One sample's measured Jacobian: the entries of vec(J) (row-major) that the
 /// leg directions determine, and the whitening W with W Cov W^T = I.
@@ -41,7 +47,18 @@ struct MeasuredJacobian {
   std::vector<int> entries;
   Eigen::VectorXd J_image;
   Eigen::MatrixXd W;
+  /// With BaseAxes::refine: the legs' mean directions in R_C and the axes they were
+  /// put in R_B with, so that J_image can follow the camera-rotation unknowns.
+  std::vector<Eigen::Vector3d> u_C;
+  Eigen::Matrix3d R_CB = Eigen::Matrix3d::Identity();
+  Eigen::VectorXd xi_nominal;
 };
+
+/// Whether row i of J is leg i's line (u_i, (B_i - p_BE) x u_i) in twist coordinates,
+/// as when each actuator sets the length of one rod (a Gough-Stewart platform):
+/// checked against the model's J at poses of its workspace box. Such mechanisms
+/// get the generalised Jacobian method, line_jacobian_blocks (frame_terms.hpp).
+bool jacobian_rows_are_leg_lines(const MechanismModel& model, const Eigen::VectorXd& xi);
 
 /// J_image_k for every sample that sees every leg, from its rods' directions
 /// rotated into the base frame (two rods of a leg are averaged).
@@ -51,13 +68,18 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
                                                 const std::vector<const Sample*>& samples);
 
 /// Whitened residuals W (J(xi, DKM(xi, q))[entries] - J_image), and optionally
-/// their Jacobian with respect to all of xi (rows: residuals, columns: xi).
+/// their Jacobian with respect to all of xi (rows: residuals, columns: xi). With
+/// `nu` (the 12 frame unknowns) and measured.u_C set, J_image is recomputed with the
+/// base axes exp([w_c]x) R_CB, and dr_dnu (residuals x 12) is filled.
 Eigen::VectorXd jacobian_residuals(const MechanismModel& model, const Eigen::VectorXd& xi,
                                    const MeasuredJacobian& measured,
-                                   Eigen::MatrixXd* dr_dxi = nullptr);
+                                   Eigen::MatrixXd* dr_dxi = nullptr,
+                                   const Eigen::VectorXd* nu = nullptr,
+                                   Eigen::MatrixXd* dr_dnu = nullptr);
 
-/// One residual block per measured Jacobian (independent of any nuisance
-/// unknown). `model` must outlive the blocks.
+/// One residual block per measured Jacobian, independent of the nuisance unknowns
+/// except for the camera rotation when the axes are refined. `model` must outlive
+/// the blocks.
 std::vector<ResidualBlock> jacobian_blocks(const MechanismModel& model,
                                            std::vector<MeasuredJacobian> measured);
 

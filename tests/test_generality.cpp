@@ -1,0 +1,228 @@
+// The Gough-Stewart platform and the H4 through the methods written for the I4:
+// the generalised Jacobian method (rows of J as leg lines), noise-free recovery
+// for each mechanism and method, and identifiability against what follows by hand.
+#include <random>
+
+#include <Eigen/QR>
+
+#include "gough_kernel.hpp"
+#include "h4_kernel.hpp"
+#include "i4_kernel.hpp"
+#include "pmcal/calibrate.hpp"
+#include "pmcal/simulate.hpp"
+#include "pmcal_catch.hpp"
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using namespace pmcal;
+
+namespace {
+
+const gough::GoughModel kGough;
+const h4::H4Model kH4;
+
+/// A camera 2.2 m above the base origin looking down (z_C = -z_B), as in the
+/// built-in scenes, and a board 2 cm above the end-effector, turned a little.
+Setup camera_above(double height) {
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  X_BC.translation() = Eigen::Vector3d(0.2, 0.1, height);
+  Setup s;
+  s.X_CB = X_BC.inverse();
+  s.X_ET.translation() = Eigen::Vector3d(-0.1, 0.05, 0.02);
+  s.X_ET.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return s;
+}
+
+/// The nominal geometry with every free parameter moved by a 2 mm (sd) draw.
+ParameterSet perturbed(const MechanismModel& model, std::uint64_t seed) {
+  ParameterSet g = model.nominal();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 2e-3);
+  for (std::size_t i = 0; i < g.info().size(); ++i)
+    if (!g.fixed(i)) g.values()[static_cast<Eigen::Index>(i)] += gauss(rng);
+  return g;
+}
+
+/// Noise-free samples: base-axes sets, `count` identification poses and 10 validation poses.
+std::vector<Sample> session(const MechanismModel& model, const ParameterSet& truth, const Setup& setup,
+                            int count, std::uint64_t seed) {
+  const VectorXd xi = truth.values();
+  const PoseBox box = model.workspace_box();
+  const VectorXd centre = (box.lower + box.upper) / 2;
+  const NoiseLevels sigmas{1e-4, 5e-4, 1e-3, 1e-3};  // the weights; no noise is added
+  std::vector<Sample> samples;
+  for (const auto& q : rotation_set(model, xi, centre, model.pose_dim() - 1, 10))
+    samples.push_back(observe(model, xi, setup, q, "base_rotation", sigmas));
+  for (const auto& q : equal_displacement_set(model, xi, centre, 0.1, 10))
+    samples.push_back(observe(model, xi, setup, q, "base_translation", sigmas));
+  std::mt19937_64 rng(seed);
+  for (const auto& X : sample_workspace(model, xi, count, rng))
+    samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "identification", sigmas));
+  for (const auto& X : sample_workspace(model, xi, 10, rng))
+    samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "validation", sigmas));
+  for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = std::to_string(k);
+  return samples;
+}
+
+/// The identifiable combinations of a report, evaluated on a geometry.
+VectorXd combinations(const IdentifiabilityReport& report, const ParameterSet& g) {
+  VectorXd v(static_cast<Eigen::Index>(report.identifiable.size()));
+  for (std::size_t i = 0; i < report.identifiable.size(); ++i) {
+    double sum = 0;
+    for (const auto& [name, c] : report.identifiable[i].terms) sum += c * g.value(name);
+    v[static_cast<Eigen::Index>(i)] = sum;
+  }
+  return v;
+}
+
+/// Rigid motions of the gough's base anchors (frame = 0) or platform anchors (1):
+/// d a_i = t + w x a_i for the six unit (t, w), over the 42 geometric parameters.
+MatrixXd gough_frame_motions(int frame) {
+  const VectorXd xi = kGough.nominal().values();
+  MatrixXd D = MatrixXd::Zero(42, 6);
+  const int first = frame == 0 ? gough::GoughKernel::kA : gough::GoughKernel::kB;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Vector3d t = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+    (k < 3 ? t : w)[k % 3] = 1;
+    for (int i = 0; i < 6; ++i) {
+      const Eigen::Vector3d p = xi.segment<3>(first + 3 * i);
+      D.block<3, 1>(first + 3 * i, k) = t + w.cross(p);
+    }
+  }
+  return D;
+}
+
+}  // namespace
+
+TEST_CASE("Only the Gough-Stewart platform has Jacobian rows equal to its leg lines", "[generality]") {
+  CHECK(jacobian_rows_are_leg_lines(kGough, kGough.nominal().values()));
+  CHECK_FALSE(jacobian_rows_are_leg_lines(kH4, kH4.nominal().values()));
+  const i4::I4Model i4;
+  CHECK_FALSE(jacobian_rows_are_leg_lines(i4, i4.nominal().values()));
+}
+
+TEST_CASE("H4 Jacobian from leg directions: the x, y and z columns of the model's", "[generality]") {
+  const VectorXd xi = kH4.nominal().values();
+  std::mt19937_64 rng(5);
+  for (const VectorXd& X : sample_workspace(kH4, xi, 10, rng)) {
+    const std::vector<Rod> rods = kH4.legs(xi, X);
+    std::vector<Eigen::Vector3d> u(4);
+    for (int i = 0; i < 4; ++i) u[i] = (rods[2 * i].B - rods[2 * i].A).normalized();
+    const MatrixXd J_u = kH4.jacobian_from_directions(xi, u);
+    CHECK((J_u.leftCols(3) - kH4.jacobian(xi, X).leftCols(3)).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK(J_u.col(3).array().isNaN().all());
+  }
+}
+
+TEST_CASE("Line-Jacobian residual derivatives equal central differences", "[generality][derivatives]") {
+  const ParameterSet truth = perturbed(kGough, 1);
+  const Setup setup = camera_above(2.3);
+  const std::vector<Sample> samples = session(kGough, truth, setup, 3, 2);
+  FrameUnknowns unknowns;
+  unknowns.reference = setup;
+  const VectorXd xi = kGough.nominal().values();
+  VectorXd nu = VectorXd::Zero(12);
+  nu.head<6>() << 1e-3, -2e-3, 5e-4, 1e-3, 2e-3, -1e-3;
+  for (const ResidualBlock& block : line_jacobian_blocks(kGough, xi, unknowns, select(samples, "identification"))) {
+    MatrixXd J_xi, J_nu;
+    const VectorXd r = block(xi, nu, &J_xi, &J_nu);
+    REQUIRE(r.size() == 4);
+    MatrixXd D_xi(r.size(), xi.size()), D_nu(r.size(), nu.size());
+    for (Eigen::Index j = 0; j < xi.size(); ++j) {
+      VectorXd a = xi, b = xi;
+      a[j] += 1e-7;
+      b[j] -= 1e-7;
+      D_xi.col(j) = (block(a, nu, nullptr, nullptr) - block(b, nu, nullptr, nullptr)) / 2e-7;
+    }
+    for (Eigen::Index j = 0; j < nu.size(); ++j) {
+      VectorXd a = nu, b = nu;
+      a[j] += 1e-7;
+      b[j] -= 1e-7;
+      D_nu.col(j) = (block(xi, a, nullptr, nullptr) - block(xi, b, nullptr, nullptr)) / 2e-7;
+    }
+    const double scale = std::max({1.0, J_xi.cwiseAbs().maxCoeff(), J_nu.cwiseAbs().maxCoeff()});
+    CHECK((J_xi - D_xi).cwiseAbs().maxCoeff() < 1e-5 * scale);
+    CHECK((J_nu - D_nu).cwiseAbs().maxCoeff() < 1e-5 * scale);
+  }
+}
+
+TEST_CASE("Noise-free data: every method recovers what it identifies, on the Gough-Stewart and the H4",
+          "[generality][calibrate]") {
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  struct Case {
+    const MechanismModel* model;
+    const char* method;
+    int rank;  ///< where derived by hand (see the identifiability cases below), else 0
+  };
+  // Gough: 30 free parameters once the frames are fixed, all identified. H4: 14 free;
+  // the ikm misses the one combination below.
+  for (const Case& c : {Case{&kGough, "ikm", 30}, Case{&kGough, "legs", 30}, Case{&kGough, "jacobian", 30},
+                        Case{&kGough, "joint", 30}, Case{&kH4, "ikm", 13}, Case{&kH4, "legs", 0},
+                        Case{&kH4, "jacobian", 0}, Case{&kH4, "joint", 0}}) {
+    INFO(c.model->name() << " " << c.method);
+    const ParameterSet truth = perturbed(*c.model, 7);
+    const std::vector<Sample> samples = session(*c.model, truth, camera_above(2.3), 30, 8);
+    const CalibrationReport r = calibrate(*c.model, c.model->nominal(), samples, load_method(loader, c.method));
+    const IdentifiabilityReport& id = r.identification.identifiability;
+    if (c.rank > 0) CHECK(id.rank == c.rank);
+    CHECK(id.rank > 0);
+    CHECK((combinations(id, r.identification.geometry) - combinations(id, truth)).cwiseAbs().maxCoeff() < 1e-7);
+    CHECK(r.gaps_identified.stats.rms < 1e-7);
+  }
+}
+
+TEST_CASE("Identifiability of the Gough-Stewart platform: what the camera cannot see, derived by hand",
+          "[generality][identifiability]") {
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  ParameterSet all_free = kGough.nominal();
+  for (std::size_t i = 0; i < 42; ++i) all_free.set_fixed(all_free.info()[i].name, false);
+  all_free.set_fixed("leg_radius", false);
+  const std::vector<Sample> samples = session(kGough, all_free, camera_above(2.3), 30, 4);
+  for (const char* method : {"ikm", "legs", "jacobian"}) {
+    INFO(method);
+    IdentifyOptions options;
+    const CalibrationReport r = calibrate(kGough, all_free, samples, load_method(loader, method));
+    const IdentifiabilityReport& id = r.identification.identifiability;
+    // No measurement depends on the radius (the lines are the legs' axes); the camera
+    // pose absorbs a rigid motion of the base anchors, and the board offset (ikm) or
+    // nothing at all (the lines do not see the platform frame) one of the platform anchors.
+    CHECK(id.rank == 42 - 12);
+    const MatrixXd basis = identifiable_basis(id);  // columns over id.parameters
+    REQUIRE(basis.rows() == 43);
+    for (int frame : {0, 1}) {
+      MatrixXd motions = MatrixXd::Zero(43, 6);
+      motions.topRows(42) = gough_frame_motions(frame);
+      CHECK((basis.transpose() * motions).cwiseAbs().maxCoeff() < 1e-6);
+    }
+    VectorXd radius = VectorXd::Zero(43);
+    radius[gough::GoughKernel::kRadius] = 1;
+    CHECK((basis.transpose() * radius).cwiseAbs().maxCoeff() < 1e-6);
+  }
+}
+
+TEST_CASE("Identifiability of the H4: the side parts' spacing against two actuator positions, by hand",
+          "[generality][identifiability]") {
+  // s += e with the end-effector moved by e along y_B leaves B_1, B_3 in place and moves
+  // B_2, B_4 by 2 e; a2_y, a4_y += 2 e then move legs 2 and 4 rigidly: no joint value
+  // and no leg direction changes, and the board offset absorbs the end-effector's move.
+  // Only the legs' positions (line moments) show it.
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  const ParameterSet nominal = kH4.nominal();
+  const std::vector<Sample> samples = session(kH4, perturbed(kH4, 3), camera_above(2.3), 30, 5);
+  for (const char* method : {"ikm", "jacobian", "legs"}) {
+    INFO(method);
+    const CalibrationReport r = calibrate(kH4, nominal, samples, load_method(loader, method));
+    const IdentifiabilityReport& id = r.identification.identifiability;
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(id.parameters.size()));
+    for (std::size_t j = 0; j < id.parameters.size(); ++j) {
+      const std::string& name = id.parameters[j];
+      v[static_cast<Eigen::Index>(j)] = name == "s" ? 1.0 : (name == "a2_y" || name == "a4_y") ? 2.0 : 0.0;
+    }
+    const double seen = (identifiable_basis(id).transpose() * v).norm() / v.norm();
+    if (std::string(method) == "legs")
+      CHECK(seen > 0.1);
+    else
+      CHECK(seen < 1e-6);
+  }
+}

@@ -122,7 +122,17 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
     if (t["tolerances"]) {
       ParameterSet sd = spec.truth;
       sd.values().setZero();
-      set_parameters(sd, t["tolerances"], file, "truth.tolerances");
+      // `free: SD` is the tolerance of every free parameter the map does not name.
+      YAML::Node named(YAML::NodeType::Map);
+      if (t["tolerances"].IsMap())
+        for (const auto& kv : t["tolerances"])
+          if (kv.first.as<std::string>() != "free") named[kv.first] = kv.second;
+      if (t["tolerances"].IsMap() && t["tolerances"]["free"]) {
+        const double all = as_double(t["tolerances"]["free"], file, "truth.tolerances.free");
+        for (Eigen::Index i = 0; i < sd.values().size(); ++i)
+          if (!sd.fixed(static_cast<std::size_t>(i))) sd.values()[i] = all;
+      }
+      set_parameters(sd, t["tolerances"].IsMap() ? named : t["tolerances"], file, "truth.tolerances");
       std::uint64_t seed = spec.seed;
       if (t["seed"]) seed = static_cast<std::uint64_t>(as_int(t["seed"], file, "truth.seed"));
       std::mt19937_64 rng(seed ^ 0x7275746800000000ull);

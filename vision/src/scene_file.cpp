@@ -366,8 +366,20 @@ SceneFile default_scene(const std::string& mechanism) {
     s.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.1);
     return s;
   }
+  if (mechanism == "gough") {
+    // 1.8 m above the base, 0.95 m above the platform's mid height, looking down: the six
+    // legs spread around the board, none in front of another (docs/rendering.md).
+    s.X_BC = look_at_pose({0.2, 0.1, 1.8}, {0.0, 0.0, 0.4}, {1.0, 0.0, 0.0}, "gough scene");
+    s.board = parse_board_spec("chessboard:7x4:0.025");
+    // Horizontal, printed face up (z_T = -z_B), centred 2 cm above the platform origin.
+    s.X_ET = Eigen::Isometry3d::Identity();
+    s.X_ET.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Vector2d c = s.board.top_left_T() + s.board.size() / 2;
+    s.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.02);
+    return s;
+  }
   throw InputError(
-      fmt::format("mechanism '{}' has no built-in scene (built in: i4, h4); write a scene file "
+      fmt::format("mechanism '{}' has no built-in scene (built in: i4, h4, gough); write a scene file "
                   "(docs/rendering.md)",
                   mechanism));
 }

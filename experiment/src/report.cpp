@@ -212,33 +212,58 @@ std::string tables(const json& r) {
   const std::string which = t0 && (*t0)["measurement"] == "images"
                                 ? "trial 0, rendered images through the observers"
                                 : "the first Monte Carlo trial";
+  // Few combinations (the I4's four): one row per set. Many (a Gough-Stewart's 30): one
+  // row per combination, so that the table stays readable.
+  const bool by_row = combos.size() > 6;
+  std::size_t name_width = 12;
+  for (const auto& c : combos) name_width = std::max(name_width, c["text"].get<std::string>().size());
+  const auto cell = [&](const json& e, std::size_t k) {
+    const double v = e["combinations"][k];
+    if (e.contains("sd") && std::isnan(number_or_nan(e["sd"][k])))  // not identified
+      return fmt::format(" {:>12.5f} (not ident.)", v);
+    return e.contains("sd") ? fmt::format(" {:>12.5f} +- {:>6.3f}", v, 1e3 * e["sd"][k].get<double>())
+                            : fmt::format(" {:>22.5f}", v);
+  };
   if (t0) {
     out += fmt::format("Table I: identifiable combinations, m ({}); sd in mm\n", which);
-    out += fmt::format("  {:<12}", "set");
-    for (const auto& c : combos) out += fmt::format(" {:>22}", c["text"].get<std::string>());
-    out += "\n";
-    for (const std::string& s : sets) {
-      const json& e = entry(*t0, s);
-      if (s == "true") continue;
-      out += fmt::format("  {:<12}", label(s));
-      if (e.contains("error")) {
-        out += fmt::format(" failed: {}\n", e["error"].get<std::string>());
-        continue;
-      }
+    if (by_row) {
+      std::string failures;
+      out += fmt::format("  {:<{}}", "combination", name_width);
+      for (const std::string& s : sets)
+        if (s != "true") out += fmt::format(" {:>22}", label(s));
+      out += fmt::format(" {:>22}\n", "true");
       for (std::size_t k = 0; k < combos.size(); ++k) {
-        const double v = e["combinations"][k];
-        if (e.contains("sd") && std::isnan(number_or_nan(e["sd"][k])))  // not identified
-          out += fmt::format(" {:>12.5f} (not ident.)", v);
-        else
-          out += e.contains("sd")
-                     ? fmt::format(" {:>12.5f} +- {:>6.3f}", v, 1e3 * e["sd"][k].get<double>())
-                     : fmt::format(" {:>22.5f}", v);
+        out += fmt::format("  {:<{}}", combos[k]["text"].get<std::string>(), name_width);
+        for (const std::string& s : sets) {
+          if (s == "true") continue;
+          const json& e = entry(*t0, s);
+          out += e.contains("error") ? fmt::format(" {:>22}", "failed") : cell(e, k);
+        }
+        out += fmt::format(" {:>22.5f}\n", combos[k]["true"].get<double>());
       }
+      for (const std::string& s : sets)
+        if (entry(*t0, s).contains("error"))
+          out += fmt::format("  {} failed: {}\n", label(s), entry(*t0, s)["error"].get<std::string>());
       out += "\n";
+    } else {
+      out += fmt::format("  {:<12}", "set");
+      for (const auto& c : combos) out += fmt::format(" {:>22}", c["text"].get<std::string>());
+      out += "\n";
+      for (const std::string& s : sets) {
+        const json& e = entry(*t0, s);
+        if (s == "true") continue;
+        out += fmt::format("  {:<12}", label(s));
+        if (e.contains("error")) {
+          out += fmt::format(" failed: {}\n", e["error"].get<std::string>());
+          continue;
+        }
+        for (std::size_t k = 0; k < combos.size(); ++k) out += cell(e, k);
+        out += "\n";
+      }
+      out += fmt::format("  {:<12}", "true");
+      for (const auto& c : combos) out += fmt::format(" {:>22.5f}", c["true"].get<double>());
+      out += "\n\n";
     }
-    out += fmt::format("  {:<12}", "true");
-    for (const auto& c : combos) out += fmt::format(" {:>22.5f}", c["true"].get<double>());
-    out += "\n\n";
   }
   const auto levels = r["summary"]["levels"];
   const auto mc = [&](const json& level, const std::string& s, const char* key) {
@@ -262,9 +287,11 @@ std::string tables(const json& r) {
     for (const auto& level : levels) out += fmt::format("   {:<40}", mc(level, s, "gap_rms"));
     out += "\n";
   }
-  out +=
-      "  (paper, real robot: a priori 0.53, end-effector 0.46, legs 0.33, proposed 0.11 mm "
-      "RMS)\n\n";
+  // The paper's figures are of its I4.
+  const bool paper = r["config"]["mechanism"] == "i4";
+  if (paper)
+    out += "  (paper, real robot: a priori 0.53, end-effector 0.46, legs 0.33, proposed 0.11 mm RMS)\n";
+  out += "\n";
   out += "Table III: straightness of the DKM poses along the line, mm RMS\n";
   for (const std::string& s : sets) {
     out += fmt::format("  {:<12}", label(s));
@@ -274,27 +301,43 @@ std::string tables(const json& r) {
           fmt::format("   MC x{}: {}", level["scale"].get<double>(), mc(level, s, "straightness"));
     out += "\n";
   }
-  out +=
-      "  (paper: 0.53 a priori, 0.52 end-effector, 0.50 legs, 0.53 proposed; repeatability "
-      "0.07)\n\n";
+  if (paper) out += "  (paper: 0.53 a priori, 0.52 end-effector, 0.50 legs, 0.53 proposed; repeatability 0.07)\n";
+  out += "\n";
   for (const auto& level : levels) {
     out += fmt::format(
         "Monte Carlo, noise x{} ({} trials): combination errors, RMS over trials / Cramer-Rao "
         "bound, mm\n",
         level["scale"].get<double>(), level["trials"].get<int>());
-    out += fmt::format("  {:<12}", "method");
-    for (const auto& c : combos) out += fmt::format(" {:>20}", c["text"].get<std::string>());
-    out += fmt::format(" {:>8}\n", "failed");
-    for (const std::string& s : sets) {
-      if (!is_method(s)) continue;
-      const json& m = level["methods"][s];
-      out += fmt::format("  {:<12}", s);
-      for (const auto& ce : m["combination_errors"]) {
-        const std::string crb = ce.contains("crb") ? mm(ce["crb"].get<double>()) : "-";
-        out += fmt::format(
-            " {:>20}", ce["count"].get<int>() ? mm(ce["rms"].get<double>()) + " / " + crb : "-");
+    const auto error_cell = [&](const json& ce) {
+      const std::string crb = ce.contains("crb") ? mm(ce["crb"].get<double>()) : "-";
+      return fmt::format(" {:>20}", ce["count"].get<int>() ? mm(ce["rms"].get<double>()) + " / " + crb : "-");
+    };
+    if (by_row) {
+      out += fmt::format("  {:<{}}", "combination", name_width);
+      for (const std::string& s : sets)
+        if (is_method(s)) out += fmt::format(" {:>20}", s);
+      out += "\n";
+      for (std::size_t k = 0; k < combos.size(); ++k) {
+        out += fmt::format("  {:<{}}", combos[k]["text"].get<std::string>(), name_width);
+        for (const std::string& s : sets)
+          if (is_method(s)) out += error_cell(level["methods"][s]["combination_errors"][k]);
+        out += "\n";
       }
-      out += fmt::format(" {:>8}\n", m["failed"].get<int>());
+      out += fmt::format("  {:<{}}", "failed", name_width);
+      for (const std::string& s : sets)
+        if (is_method(s)) out += fmt::format(" {:>20}", level["methods"][s]["failed"].get<int>());
+      out += "\n";
+    } else {
+      out += fmt::format("  {:<12}", "method");
+      for (const auto& c : combos) out += fmt::format(" {:>20}", c["text"].get<std::string>());
+      out += fmt::format(" {:>8}\n", "failed");
+      for (const std::string& s : sets) {
+        if (!is_method(s)) continue;
+        const json& m = level["methods"][s];
+        out += fmt::format("  {:<12}", s);
+        for (const auto& ce : m["combination_errors"]) out += error_cell(ce);
+        out += fmt::format(" {:>8}\n", m["failed"].get<int>());
+      }
     }
     out += fmt::format("  ranking (RMS gap): the proposed method ({}) beats",
                        r["config"]["proposed"].get<std::string>());

@@ -226,3 +226,35 @@ TEST_CASE("Identifiability of the H4: the side parts' spacing against two actuat
       CHECK(seen < 1e-6);
   }
 }
+
+TEST_CASE("Joint (ikm + legs) on noisy H4 data: the residuals are as large as the noise says",
+          "[generality][calibrate]") {
+  // Board angle noise dominates the board's position noise, as with the board observer;
+  // the board's lever arm to E is then what the IKM weights must get right, and it is
+  // only known once the legs have fixed the board offset along z_B.
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  const ParameterSet truth = perturbed(kH4, 11);
+  Setup setup = camera_above(2.3);
+  setup.X_ET.translation() = Eigen::Vector3d(-0.14, 0.09, 0.1);
+  const NoiseLevels noise{2e-5, 2e-3, 5e-4, 3.5e-4};
+  std::vector<Sample> samples = session(kH4, truth, setup, 30, 12);
+  std::mt19937_64 rng(13);
+  for (Sample& s : samples) {
+    s = observe(kH4, truth.values(), setup, s.q, s.set, noise);
+    add_noise(s, noise, rng);
+  }
+  for (const char* method : {"ikm", "legs", "joint"}) {
+    INFO(method);
+    const Identification id = identify_terms(kH4, kH4.nominal(), samples, load_method(loader, method));
+    // 2 cost / dof is chi-square / dof: 1 within a few tenths over some 300 residuals.
+    CHECK(id.variance_factor > 0.7);
+    CHECK(id.variance_factor < 1.4);
+    REQUIRE(!id.combinations.empty());
+    for (const IdentifiedCombination& c : id.combinations) {
+      double true_value = 0;
+      for (const auto& [name, coefficient] : c.combination.terms) true_value += coefficient * truth.value(name);
+      INFO(c.combination.text());
+      CHECK(std::abs(c.value - true_value) < 4.5 * c.sd);
+    }
+  }
+}

@@ -351,33 +351,6 @@ std::vector<const Sample*> pointers(const std::vector<Sample>& samples) {
   return out;
 }
 
-/// calibrate()'s identification without its check against a 100-pose reference set
-/// (done once per campaign, at the truth): the Monte Carlo trials' fast path.
-Identification identify_fast(const MechanismModel& model, const ParameterSet& nominal,
-                             const std::vector<Sample>& samples,
-                             const std::vector<std::shared_ptr<const ErrorTerm>>& terms) {
-  const Eigen::VectorXd xi0 = nominal.values();
-  const std::vector<const Sample*> identification = select(samples, sets::kIdentification);
-  int boards = 0;
-  for (const Sample* s : identification) boards += s->board.has_value();
-  FrameUnknowns unknowns;
-  if (boards >= 3) unknowns.reference = initial_setup(model, xi0, identification);
-  const TermContext context{model, xi0, samples, unknowns};
-  std::vector<ResidualBlock> blocks, analysis;
-  const std::vector<Sample> predicted =
-      predicted_samples(model, xi0, unknowns.reference, identification);
-  for (const auto& term : terms) {
-    PMCAL_THROW_UNLESS(!term->uses_boards() || boards >= 3, InputError,
-                       "the '{}' term needs board poses, found {}", term->name(), boards);
-    const auto b = term->blocks(context, identification);
-    blocks.insert(blocks.end(), b.begin(), b.end());
-    const auto a = term->blocks(context, pointers(predicted));
-    analysis.insert(analysis.end(), a.begin(), a.end());
-  }
-  return identify(nominal, blocks, static_cast<int>(identification.size()), {}, unknowns.start(),
-                  &analysis);
-}
-
 json run_method(const Campaign& c, const std::string& method, const std::vector<Sample>& samples,
                 bool detail, bool checked) {
   const ExperimentConfig& cfg = *c.config;
@@ -393,7 +366,7 @@ json run_method(const Campaign& c, const std::string& method, const std::vector<
     } else {
       const Identification id =
           checked ? calibrate(*c.model, nominal, samples, c.terms.at(method)).identification
-                  : identify_fast(*c.model, nominal, samples, c.terms.at(method));
+                  : identify_terms(*c.model, nominal, samples, c.terms.at(method));
       out["combinations"] = vec(c.values(id.geometry));
       out["sd"] = vec(c.sds(id));
       out["variance_factor"] = id.variance_factor;

@@ -1,5 +1,6 @@
 #include "pmcal/calibrate.hpp"
 
+#include <cmath>
 #include <random>
 
 #include <fmt/ranges.h>
@@ -30,6 +31,53 @@ std::vector<ResidualBlock> blocks_for(const std::vector<std::shared_ptr<const Er
 }
 
 }  // namespace
+
+Identification identify_terms(const MechanismModel& model, const ParameterSet& nominal,
+                              const std::vector<Sample>& samples,
+                              const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
+                              const IdentifyOptions& options, Setup* setup) {
+  const std::vector<const Sample*> identification = select(samples, sets::kIdentification);
+  int boards = 0;
+  bool uses_boards = false;
+  for (const Sample* s : identification) boards += s->board.has_value();
+  for (const auto& term : terms) {
+    PMCAL_THROW_UNLESS(!term->uses_boards() || boards >= 3, InputError,
+                       "the '{}' term needs board poses in the identification set, found {}",
+                       term->name(), boards);
+    uses_boards = uses_boards || term->uses_boards();
+  }
+  // Weigh at `xi` and the reference setup, identify from `start`.
+  const auto solve = [&](const ParameterSet& start, const FrameUnknowns& unknowns) {
+    const Eigen::VectorXd xi = start.values();
+    const TermContext context{model, xi, samples, unknowns};
+    const std::vector<Sample> predicted = predicted_samples(model, xi, unknowns.reference, identification);
+    const std::vector<ResidualBlock> analysis = blocks_for(terms, context, pointers(predicted));
+    return identify(start, blocks_for(terms, context, identification),
+                    static_cast<int>(identification.size()), options, unknowns.start(), &analysis);
+  };
+  // The camera and the board as first seen with the nominal geometry.
+  FrameUnknowns unknowns;
+  if (boards >= 3) unknowns.reference = initial_setup(model, nominal.values(), identification);
+  Identification id = solve(nominal, unknowns);
+  Setup at = unknowns.at(id.nuisance.values);
+  if (uses_boards) {
+    // The board terms' weights depend on the camera pose and the board offset, and the
+    // first reference leaves the offset along a rotation axis arbitrary (the IKM alone
+    // cannot see it; leg lines can). Weigh again at the solution and solve once more,
+    // or a joint problem mixes board and leg residuals with the wrong weights. Until the
+    // weights settle: the variance factor changes by less than 1 % (at most 5 times).
+    for (int pass = 0; pass < 5; ++pass) {
+      FrameUnknowns refined;
+      refined.reference = at;
+      const double before = id.variance_factor;
+      id = solve(id.geometry, refined);
+      at = refined.at(id.nuisance.values);
+      if (std::abs(id.variance_factor - before) < 0.01 * before) break;
+    }
+  }
+  if (setup) *setup = at;
+  return id;
+}
 
 CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
                             const std::vector<Sample>& samples,
@@ -71,7 +119,6 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   if (boards >= 3) unknowns.reference = initial_setup(model, xi0, identification);
   const TermContext context{model, xi0, samples, unknowns};
 
-  const std::vector<ResidualBlock> blocks = blocks_for(terms, context, identification);
   const std::vector<Sample> predicted = predicted_samples(model, xi0, unknowns.reference, identification);
   const std::vector<ResidualBlock> analysis = blocks_for(terms, context, pointers(predicted));
 
@@ -110,8 +157,7 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
         report.poses, actual.rank, method, reference.rank, fmt::join(names, "; ")));
   }
 
-  report.identification = identify(nominal, blocks, report.poses, options, unknowns.start(), &analysis);
-  report.setup = unknowns.at(report.identification.nuisance.values);
+  report.identification = identify_terms(model, nominal, samples, terms, options, &report.setup);
   // The jacobian and legs terms do not see the board offset: for validation, locate
   // it with the identified geometry.
   if (!uses_boards && boards >= 3)

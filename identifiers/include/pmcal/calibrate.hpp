@@ -29,6 +29,15 @@ struct CalibrationReport {
   std::optional<PredictionErrors> prediction_nominal, prediction_identified;
 };
 
+/// The identification of calibrate() without its checks: every term's blocks over the
+/// identification set, weighed at `nominal` and the camera pose located with it, then,
+/// for terms that read board poses, weighed again at that solution and solved once
+/// more. `setup`, if given, receives the camera pose and board offset at the solution.
+Identification identify_terms(const MechanismModel& model, const ParameterSet& nominal,
+                              const std::vector<Sample>& samples,
+                              const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
+                              const IdentifyOptions& options = {}, Setup* setup = nullptr);
+
 /// Calibrates `nominal`'s free parameters from `samples` with the error terms
 /// `terms` in one problem (see load_method()). Before any long work, throws
 /// InputError when the samples lack what the terms need, and when the pose set

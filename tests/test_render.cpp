@@ -405,3 +405,28 @@ joints:
   CHECK(!fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("render: a rod seen end-on has no limb lines; a camera inside a rod is refused") {
+  const gough::GoughModel gough;
+  const SceneFile file = default_scene("gough");
+  Scene scene;
+  scene.model = &gough;
+  scene.xi = gough.nominal().values();
+  const Eigen::VectorXd X = (gough.workspace_box().lower + gough.workspace_box().upper) / 2;
+  scene.q = gough.ikm(scene.xi, X);
+  scene.setup.X_ET = file.X_ET;
+  scene.camera = file.camera;
+  scene.board = file.board;
+  const Rod leg = gough.legs(scene.xi, X)[0];
+  const Eigen::Vector3d u = (leg.B - leg.A).normalized();
+  // On the axis line of leg 1, 0.5 m beyond its platform joint, looking back along it.
+  const Eigen::Vector3d p_BC = leg.B + 0.5 * u;
+  scene.setup.X_CB = look_at_pose(p_BC, leg.A, Eigen::Vector3d::UnitX(), "test").inverse();
+  const Rendering r = render(scene, clean(1));
+  CHECK(r.rods[0].h1_C.array().isNaN().all());
+  CHECK(r.rods[0].h2_C.array().isNaN().all());
+  for (std::size_t k = 1; k < r.rods.size(); ++k) CHECK(r.rods[k].h1_C.allFinite());
+  // Halfway along the same rod: inside it.
+  scene.setup.X_CB = look_at_pose((leg.A + leg.B) / 2, leg.A, Eigen::Vector3d::UnitX(), "test").inverse();
+  CHECK_THROWS_WITH(render(scene, clean(1)), Catch::Contains("inside a rod"));
+}

@@ -181,14 +181,21 @@ struct Footprint {
   }
 };
 
-/// Limb planes of a cylinder seen from C (eq. 6): the two planes through C tangent to
-/// it, unit normals ordered so that h1 x h2 is along +u (eq. 7).
-void limb_planes(const Eigen::Vector3d& A, const Eigen::Vector3d& u, double r, Eigen::Vector3d& h1,
-                 Eigen::Vector3d& h2) {
+/// Limb planes of a cylinder of length L seen from C (eq. 6): the two planes through C
+/// tangent to it, unit normals ordered so that h1 x h2 is along +u (eq. 7). NaN when C
+/// lies on the extension of the rod (within r of its axis line): seen end-on, the rod
+/// has no limb lines.
+void limb_planes(const Eigen::Vector3d& A, const Eigen::Vector3d& u, double L, double r,
+                 Eigen::Vector3d& h1, Eigen::Vector3d& h2) {
   const Eigen::Vector3d p0 = A - A.dot(u) * u;  // axis point nearest C
   const double d0 = p0.norm();
-  PMCAL_THROW_UNLESS(d0 > r, InputError,
+  const double along = -A.dot(u);  // where p0 lies on the axis, from A
+  PMCAL_THROW_UNLESS(d0 > r || along < 0 || along > L, InputError,
                      "the camera centre is inside a rod ({} m from its axis, radius {} m)", d0, r);
+  if (d0 <= r) {
+    h1 = h2 = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   const Eigen::Vector3d e1 = p0 / d0, e2 = u.cross(e1);
   const double a = r / d0, b = std::sqrt(1.0 - a * a);
   // h . p0 = r for both; (a e1 - b e2) x (a e1 + b e2) = 2 a b (e1 x e2) = 2 a b u.
@@ -244,7 +251,7 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
                        "render: rod {} has length {} m and radius {} m", k, L, t.radius);
     t.u_C = (t.B_C - t.A_C) / L;
     t.m_C = t.A_C.cross(t.u_C);
-    limb_planes(t.A_C, t.u_C, t.radius, t.h1_C, t.h2_C);
+    limb_planes(t.A_C, t.u_C, L, t.radius, t.h1_C, t.h2_C);
     out.rods.push_back(t);
     cylinders.push_back({t.A_C, t.u_C, L, t.radius});
   }

@@ -42,7 +42,7 @@ struct RodTruth {
   Eigen::Vector3d m_C;       ///< axis moment p x u
   /// The two limb planes through C, as unit normals h_j (eq. 6): each is also the
   /// line h_j . (x, y, 1) = 0 in normalised image coordinates. h_1 x h_2 is along u.
-  Eigen::Vector3d h1_C, h2_C;
+  Eigen::Vector3d h1_C, h2_C;  ///< NaN when the camera centre is on the rod's extension (seen end-on)
   double visible_fraction = 0.0;  ///< of the axis length, inside the image and not hidden
 };
 

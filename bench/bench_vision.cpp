@@ -1,6 +1,7 @@
 // Per-frame cost of the observers on a rendered 1024 x 768 image of the I4's
 // built-in scene: the board observer (detection + PnP + covariance), the legs
-// observer (all eight rods), and rejecting a frame without a board.
+// observer (all eight rods), and rejecting a frame without a board: the scene without
+// it, uniform noise, a uniform grey.
 //
 //   build/bench/bench_vision --benchmark_min_time=0.5
 //   (one core: taskset -c 0 build/bench/bench_vision)
@@ -18,7 +19,7 @@ const pmcal::i4::I4Model kModel;
 struct Frame {
   pmcal::ObserverContext context;
   pmcal::Sample sample;
-  cv::Mat image, no_board;
+  cv::Mat image, no_board, noise, uniform;
   std::shared_ptr<const pmcal::Observer> board, legs;
 };
 
@@ -40,6 +41,10 @@ const Frame& frame() {
     f.image = pmcal::render(scene, options).image;
     options.draw_board = false;
     f.no_board = pmcal::render(scene, options).image;
+    f.noise.create(f.image.size(), CV_8U);
+    cv::RNG rng(7);
+    rng.fill(f.noise, cv::RNG::UNIFORM, 0, 256);
+    f.uniform = cv::Mat(f.image.size(), CV_8U, cv::Scalar(128));
     f.context.model = &kModel;
     f.context.xi = scene.xi;
     f.context.camera = scene.camera;
@@ -73,9 +78,14 @@ void BM_RejectFrameWithoutBoard(benchmark::State& state) {
   run(state, *frame().board, frame().no_board);
 }
 
+void BM_RejectNoiseFrame(benchmark::State& state) { run(state, *frame().board, frame().noise); }
+void BM_RejectUniformFrame(benchmark::State& state) { run(state, *frame().board, frame().uniform); }
+
 BENCHMARK(BM_BoardObserver)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LegsObserver)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RejectFrameWithoutBoard)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RejectNoiseFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RejectUniformFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

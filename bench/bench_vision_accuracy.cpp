@@ -5,8 +5,10 @@
 //
 // Columns: board corner RMS error (px), board position and rotation errors (RMS
 // over poses, mm and mrad), rod direction error (RMS over rods and poses, mrad),
-// rod line position error (RMS, mm) and the fraction of rods measured; then the rod
-// direction error per rod and per leg at noise 1 and blur 0.7 px.
+// rod line position error (RMS, mm), the same two errors in units of the observer's
+// reported sigma_u and sigma_m (RMS; the position's largest component), and the
+// fraction of rods measured; then the rod direction error per rod and per leg at
+// noise 1 and blur 0.7 px.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,8 +41,8 @@ int main(int argc, char** argv) {
   context.board = scene.board;
   context.setup = scene.setup;
 
-  std::printf("%-6s %-6s %8s %8s %8s %8s %8s %8s %8s\n", "noise", "blur", "boards", "corner",
-              "pos_mm", "rot_mrad", "u_mrad", "p_mm", "rods");
+  std::printf("%-6s %-6s %8s %8s %8s %8s %8s %8s %6s %6s %8s\n", "noise", "blur", "boards",
+              "corner", "pos_mm", "rot_mrad", "u_mrad", "p_mm", "u/sd", "p/sd", "rods");
   // Per rod, at noise 1 grey level and blur 0.7 px: direction error RMS (mrad) and count.
   std::vector<double> rod_ss(8, 0.0);
   std::vector<int> rod_n(8, 0);
@@ -48,7 +50,7 @@ int main(int argc, char** argv) {
     for (const double blur : {0.0, 0.7, 1.5}) {
       std::mt19937_64 rng(7);
       std::uniform_real_distribution<double> uni(-1.0, 1.0);
-      double corner_ss = 0, pos_ss = 0, rot_ss = 0, u_ss = 0, p_ss = 0;
+      double corner_ss = 0, pos_ss = 0, rot_ss = 0, u_ss = 0, p_ss = 0, uz_ss = 0, pz_ss = 0;
       int corners = 0, boards = 0, rods = 0, rods_total = 0;
       for (int k = 0; k < poses; ++k) {
         Eigen::VectorXd X(4);
@@ -84,15 +86,18 @@ int main(int argc, char** argv) {
             rod_ss[static_cast<std::size_t>(obs.rod)] += a * a;
             ++rod_n[static_cast<std::size_t>(obs.rod)];
           }
-          p_ss += (obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C)).squaredNorm();
+          const Eigen::Vector3d dp = obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C);
+          p_ss += dp.squaredNorm();
+          uz_ss += std::pow(a / obs.sigma_u, 2);
+          pz_ss += std::pow(dp.cwiseAbs().maxCoeff() / obs.sigma_m, 2);
           ++rods;
         }
       }
       const auto rms = [](double ss, int n) { return n > 0 ? std::sqrt(ss / n) : NAN; };
-      std::printf("%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %8.2f %8.1f %7.0f%%\n", noise, blur,
-                  boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
+      std::printf("%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %8.2f %8.1f %6.2f %6.2f %7.0f%%\n",
+                  noise, blur, boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
                   1e3 * rms(rot_ss, boards), 1e3 * rms(u_ss, rods), 1e3 * rms(p_ss, rods),
-                  100.0 * rods / std::max(1, rods_total));
+                  rms(uz_ss, rods), rms(pz_ss, rods), 100.0 * rods / std::max(1, rods_total));
     }
   }
   std::printf("\nrod direction error at noise 1, blur 0.7 (mrad RMS, poses measured)\n");

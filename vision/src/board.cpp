@@ -234,8 +234,12 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
   const Clock::time_point t_small = Clock::now();
   bool found = cv::findChessboardCornersSB(small, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
   const double predicted_s = seconds_since(t_small) / (scale * scale);
-  if (!found && scale < 0.9 && seconds_since(t0) + predicted_s < 0.5 * budget_s) {
-    // Squares may have been too small in the copy: the full image, if time allows.
+  // Squares may have been too small in the copy: the full image, if time allows and
+  // cv::checkChessboard sees a board in it (a few ms; it misses some boards that the
+  // copy's search finds, but a frame without a board then costs the copy's search only,
+  // not the full image's, ~8x that).
+  if (!found && scale < 0.9 && seconds_since(t0) + predicted_s < 0.5 * budget_s &&
+      cv::checkChessboard(grey, pattern)) {
     used = 1.0;
     found = cv::findChessboardCornersSB(grey, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
   }

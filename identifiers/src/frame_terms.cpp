@@ -298,6 +298,21 @@ RodEvaluation evaluate_rod(const Setup& ref, const Eigen::VectorXd& nu, const Ei
   return out;
 }
 
+/// Rod `rod` at encoder values q, its ends in R_B; with `dAB_dxi`, their derivative
+/// over the geometry at fixed encoder values (d/dxi + d/dX dX/dxi), 6 x p.
+Rod rod_at_joints(const MechanismModel& model, const Eigen::VectorXd& xi, const Eigen::VectorXd& q,
+                  int rod, const std::string& image, Eigen::MatrixXd* dAB_dxi) {
+  Eigen::MatrixXd dX_dxi;
+  const Eigen::VectorXd X = model.dkm(xi, q, nullptr, dAB_dxi ? &dX_dxi : nullptr);
+  std::vector<RodJacobians> jac;
+  const std::vector<Rod> rods = model.legs(xi, X, dAB_dxi ? &jac : nullptr);
+  PMCAL_THROW_UNLESS(rod >= 0 && rod < static_cast<int>(rods.size()), InputError,
+                     "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", image, rod,
+                     model.name(), rods.size());
+  if (dAB_dxi) *dAB_dxi = jac[rod].dAB_dxi + jac[rod].dAB_dX * dX_dxi;
+  return rods[rod];
+}
+
 }  // namespace
 
 std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
@@ -309,17 +324,10 @@ std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUn
       blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs](
                            const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                            Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
-        const bool derivatives = dr_dxi || dr_dnu;
-        Eigen::MatrixXd dX_dxi;
-        const Eigen::VectorXd X = model.dkm(xi, q, nullptr, derivatives ? &dX_dxi : nullptr);
-        std::vector<RodJacobians> jac;
-        const std::vector<Rod> rods = model.legs(xi, X, derivatives ? &jac : nullptr);
-        PMCAL_THROW_UNLESS(obs.rod >= 0 && obs.rod < static_cast<int>(rods.size()), InputError,
-                           "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", image,
-                           obs.rod, model.name(), rods.size());
-        const RodEvaluation e = evaluate_rod(ref, nu, rods[obs.rod].A, rods[obs.rod].B, obs);
-        if (dr_dxi)  // the rod's ends at fixed encoder values: d/dxi + d/dX dX/dxi
-          *dr_dxi = e.d_ends * (jac[obs.rod].dAB_dxi + jac[obs.rod].dAB_dX * dX_dxi);
+        Eigen::MatrixXd dAB_dxi;
+        const Rod rod = rod_at_joints(model, xi, q, obs.rod, image, dr_dxi || dr_dnu ? &dAB_dxi : nullptr);
+        const RodEvaluation e = evaluate_rod(ref, nu, rod.A, rod.B, obs);
+        if (dr_dxi) *dr_dxi = e.d_ends * dAB_dxi;
         if (dr_dnu) {
           dr_dnu->setZero(e.r.size(), nu.size());
           dr_dnu->leftCols(6) = e.d_camera;
@@ -410,17 +418,13 @@ std::vector<ResidualBlock> line_jacobian_blocks(const MechanismModel& model,
       Eigen::VectorXd sigma(6);
       sigma << Eigen::Vector3d::Constant(obs.sigma_u), Eigen::Vector3d::Constant(obs.sigma_m);
       const Eigen::MatrixXd W = whitening(start.d_noise, sigma);
-      blocks.push_back([&model, ref = unknowns.reference, q = s->q, obs, W](
+      blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs, W](
                            const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                            Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
-        const bool derivatives = dr_dxi || dr_dnu;
-        Eigen::MatrixXd dX_dxi;
-        const Eigen::VectorXd X = model.dkm(xi, q, nullptr, derivatives ? &dX_dxi : nullptr);
-        std::vector<RodJacobians> jac;
-        const std::vector<Rod> rods = model.legs(xi, X, derivatives ? &jac : nullptr);
-        const LineRowEvaluation e = evaluate_line_row(ref, nu, rods[obs.rod].A, rods[obs.rod].B, obs);
-        if (dr_dxi)  // the rod's ends at fixed encoder values: d/dxi + d/dX dX/dxi
-          *dr_dxi = W * e.d_ends * (jac[obs.rod].dAB_dxi + jac[obs.rod].dAB_dX * dX_dxi);
+        Eigen::MatrixXd dAB_dxi;
+        const Rod rod = rod_at_joints(model, xi, q, obs.rod, image, dr_dxi || dr_dnu ? &dAB_dxi : nullptr);
+        const LineRowEvaluation e = evaluate_line_row(ref, nu, rod.A, rod.B, obs);
+        if (dr_dxi) *dr_dxi = W * e.d_ends * dAB_dxi;
         if (dr_dnu) {
           dr_dnu->setZero(W.rows(), nu.size());
           dr_dnu->leftCols(6) = W * e.d_camera;

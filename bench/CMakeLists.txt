@@ -6,7 +6,7 @@ target_link_libraries(bench_kinematics PRIVATE
 add_executable(bench_identification bench_identification.cpp)
 target_include_directories(bench_identification PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_identification PRIVATE benchmark::benchmark pmcal::identification
-                      pmcal::kernel_i4)
+                      pmcal::kernel_i4 pmcal::kernel_gough)
 
 # Observers on rendered frames: per-frame cost (Google Benchmark) and, run by hand,
 # their accuracy over noise and blur.

@@ -3,6 +3,7 @@
 // identify() (identifiability analysis, Levenberg-Marquardt, covariance).
 #include <benchmark/benchmark.h>
 
+#include "gough_kernel.hpp"
 #include "i4_scenario.hpp"
 #include "pmcal/frame_terms.hpp"
 #include "pmcal/identify.hpp"
@@ -59,6 +60,49 @@ void BM_FrameMethod(benchmark::State& state) {
   state.SetLabel(legs ? "legs, 20 poses" : "ikm, 20 poses");
 }
 BENCHMARK(BM_FrameMethod)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+/// The Gough-Stewart at 30 poses, 30 free parameters: ikm (range 0), legs (1) or the
+/// Jacobian method from leg lines (2), one identify() from the nominal geometry.
+void BM_Gough(benchmark::State& state) {
+  const pmcal::gough::GoughModel model;
+  const pmcal::NoiseLevels noise{1e-4, 1e-3, 3e-4, 3e-4};
+  const Eigen::VectorXd xi = model.nominal().values();
+  pmcal::Setup setup;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  X_BC.translation() = Eigen::Vector3d(0.2, 0.1, 1.8);
+  setup.X_CB = X_BC.inverse();
+  std::mt19937_64 rng(3);
+  std::vector<pmcal::Sample> samples;
+  for (const auto& X : pmcal::sample_workspace(model, xi, 60, rng)) {
+    const Eigen::VectorXd q = model.ikm(xi, X);
+    // Away from the stroke ends, where a noisy board pose would leave it.
+    if (samples.size() == 30 || q.minCoeff() < 0.02 || q.maxCoeff() > 0.28) continue;
+    samples.push_back(pmcal::observe(model, xi, setup, q, "identification", noise));
+    pmcal::add_noise(samples.back(), noise, rng);
+  }
+  std::vector<const pmcal::Sample*> ids;
+  for (const auto& s : samples) ids.push_back(&s);
+  pmcal::FrameUnknowns unknowns;
+  unknowns.reference = pmcal::initial_setup(model, xi, ids);
+  const std::vector<pmcal::Sample> predicted = pmcal::predicted_samples(model, xi, unknowns.reference, ids);
+  std::vector<const pmcal::Sample*> pp;
+  for (const auto& s : predicted) pp.push_back(&s);
+  const auto make = [&](const std::vector<const pmcal::Sample*>& on) {
+    switch (state.range(0)) {
+      case 0: return pmcal::ikm_blocks(model, xi, unknowns, on);
+      case 1: return pmcal::leg_blocks(model, unknowns, on);
+      default: return pmcal::line_jacobian_blocks(model, xi, unknowns, on);
+    }
+  };
+  const auto blocks = make(ids), analysis = make(pp);
+  for (auto _ : state) {
+    const pmcal::Identification result = pmcal::identify(model.nominal(), blocks, 30, {}, unknowns.start(), &analysis);
+    benchmark::DoNotOptimize(result.geometry.values().data());
+  }
+  state.SetLabel(state.range(0) == 0 ? "gough ikm" : state.range(0) == 1 ? "gough legs" : "gough jacobian (lines)");
+}
+BENCHMARK(BM_Gough)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -258,3 +258,13 @@ TEST_CASE("Joint (ikm + legs) on noisy H4 data: the residuals are as large as th
     }
   }
 }
+
+TEST_CASE("The H4 Jacobian method refuses identification images without board poses", "[generality]") {
+  // It takes x_B from the camera pose located on them (docs/mechanisms/h4.md).
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  std::vector<Sample> samples = session(kH4, perturbed(kH4, 7), camera_above(2.3), 30, 8);
+  for (Sample& s : samples)
+    if (s.set == "identification") s.board.reset();
+  CHECK_THROWS_WITH(identify_terms(kH4, kH4.nominal(), samples, load_method(loader, "jacobian")),
+                    Catch::Contains("at least 3 board poses in the identification set"));
+}

@@ -2,6 +2,7 @@
 // directions (the I4, eq. 4; the H4): base axes from the board (step 1), then the
 // measured Jacobians of the identification samples. For mechanisms whose J rows
 // are their legs' lines (a Gough-Stewart platform): each observed line is a row.
+#include "pmcal/error.hpp"
 #include "pmcal/error_term.hpp"
 #include "pmcal/jacobian_method.hpp"
 
@@ -27,6 +28,12 @@ class JacobianTerm final : public pmcal::ErrorTerm {
       const Eigen::Vector3d travel_B = dtwist_dX.topRows<3>() * dX;
       const Eigen::Matrix3d R_CB = c.unknowns.reference.X_CB.linear();
       const bool along_z = std::abs(travel_B.normalized().z()) > 0.99;
+      int boards = 0;
+      for (const Sample* s : samples) boards += s->board.has_value();
+      PMCAL_THROW_UNLESS(!along_z || boards >= 3, InputError,
+                         "the Jacobian method on '{}' takes x_B from the camera pose, which needs at "
+                         "least 3 board poses in the identification set, found {}",
+                         c.model.name(), boards);
       const BaseAxes axes = estimate_base_axes(c.model, c.xi, select(c.all, sets::kBaseRotation),
                                                select(c.all, sets::kBaseTranslation),
                                                c.model.pose_dim() - 1, along_z ? &R_CB : nullptr);

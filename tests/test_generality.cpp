@@ -9,6 +9,7 @@
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
 #include "pmcal/calibrate.hpp"
+#include "pmcal/jacobian_method.hpp"
 #include "pmcal/simulate.hpp"
 #include "pmcal_catch.hpp"
 
@@ -267,4 +268,31 @@ TEST_CASE("The H4 Jacobian method refuses identification images without board po
     if (s.set == "identification") s.board.reset();
   CHECK_THROWS_WITH(identify_terms(kH4, kH4.nominal(), samples, load_method(loader, "jacobian")),
                     Catch::Contains("at least 3 board poses in the identification set"));
+}
+
+TEST_CASE("H4 Jacobian residuals follow the camera rotation: derivatives equal central differences",
+          "[generality][derivatives]") {
+  const Setup setup = camera_above(2.3);
+  const std::vector<Sample> samples = session(kH4, perturbed(kH4, 2), setup, 4, 3);
+  const VectorXd xi = kH4.nominal().values();
+  const Eigen::Matrix3d R_CB = setup.X_CB.linear();
+  const BaseAxes axes = estimate_base_axes(kH4, xi, select(samples, "base_rotation"),
+                                           select(samples, "base_translation"), 3, &R_CB);
+  REQUIRE(axes.refine);
+  VectorXd nu = VectorXd::Zero(12);
+  nu.head<3>() << 2e-3, -1e-3, 3e-3;
+  for (const MeasuredJacobian& m : measure_jacobians(kH4, xi, axes, select(samples, "identification"))) {
+    MatrixXd dr_dxi, dr_dnu;
+    const VectorXd r = jacobian_residuals(kH4, xi, m, &dr_dxi, &nu, &dr_dnu);
+    REQUIRE(r.size() == 8);  // the x and y columns of four legs
+    MatrixXd D(r.size(), 12);
+    for (int j = 0; j < 12; ++j) {
+      VectorXd a = nu, b = nu;
+      a[j] += 1e-7;
+      b[j] -= 1e-7;
+      D.col(j) = (jacobian_residuals(kH4, xi, m, nullptr, &a) - jacobian_residuals(kH4, xi, m, nullptr, &b)) / 2e-7;
+    }
+    CHECK((dr_dnu - D).cwiseAbs().maxCoeff() < 1e-5 * std::max(1.0, dr_dnu.cwiseAbs().maxCoeff()));
+    CHECK(dr_dnu.rightCols(9).cwiseAbs().maxCoeff() == 0.0);  // only the camera rotation
+  }
 }

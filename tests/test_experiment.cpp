@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include <yaml-cpp/yaml.h>
+
 #include "cli_helpers.hpp"
 #include "i4_kernel.hpp"
 #include "pmcal/dataset.hpp"
@@ -242,4 +244,25 @@ TEST_CASE("measure_noise recovers the levels of direct observations", "[experime
   CHECK(m.rms.board_position == Approx(noise.board_position).epsilon(0.1));
   CHECK(m.rms.leg_direction == Approx(noise.leg_direction).epsilon(0.06));
   CHECK(m.board_outliers == 0);
+}
+
+TEST_CASE("truth.tolerances.free draws every free parameter and leaves the fixed ones", "[experiment]") {
+  const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
+  const YAML::Node doc = YAML::Load("mechanism: i4\ntruth:\n  tolerances: {free: 0.002, L: 0.0}\nseed: 4\n");
+  const SessionSpec spec = parse_session(loader, doc, "inline.yaml");
+  const ParameterSet nominal = i4::I4Model().nominal();
+  int moved = 0;
+  for (std::size_t i = 0; i < nominal.info().size(); ++i) {
+    const double d = spec.truth.values()[static_cast<Eigen::Index>(i)] - nominal.values()[static_cast<Eigen::Index>(i)];
+    INFO(nominal.info()[i].name);
+    if (nominal.fixed(i) || nominal.info()[i].name == "L") {
+      CHECK(d == 0.0);  // fixed, or named with sd 0
+    } else {
+      CHECK(std::abs(d) < 5 * 0.002);
+      moved += d != 0.0;
+    }
+  }
+  int free = 0;
+  for (std::size_t i = 0; i < nominal.info().size(); ++i) free += !nominal.fixed(i);
+  CHECK(moved == free - 1);
 }

@@ -59,44 +59,39 @@ BaseAxes estimate_base_axes(const MechanismModel& model, const Eigen::VectorXd& 
   for (const auto& [w, dtheta] : axes) sign += w.dot(z) * dtheta;
   if (sign < 0) z = -z;
 
-  BaseAxes out;
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   if (R_CB_fallback) {
     // Equal displacements do not move along x_B (an H4's run along z_B): x_B from the
-    // camera pose estimated with the nominal geometry.
+    // camera pose estimated with the nominal geometry, refined later with the geometry.
     x = R_CB_fallback->col(0);
-    out.axes_angle_error = std::abs(std::asin(std::clamp(x.dot(z), -1.0, 1.0)));
-    x = (x - x.dot(z) * z).normalized();
-    out.R_CB << x, z.cross(x), z;
-    out.refine = true;
-    return out;
+  } else {
+    // x_B: least-squares direction of board travel against the common actuator displacement.
+    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
+    double d_mean = 0;
+    std::vector<std::pair<Eigen::Vector3d, double>> travel;
+    for (const Sample* s : translations) {
+      if (!s->board) continue;
+      travel.emplace_back(s->board->X_CT.translation(), s->q.mean());
+      p_mean += travel.back().first;
+      d_mean += travel.back().second;
+    }
+    p_mean /= static_cast<double>(travel.size());
+    d_mean /= static_cast<double>(travel.size());
+    double dd = 0;
+    for (const auto& [p, d] : travel) {
+      x += (d - d_mean) * (p - p_mean);
+      dd += (d - d_mean) * (d - d_mean);
+    }
+    PMCAL_THROW_UNLESS(dd > 1e-12 && x.norm() > 1e-9, InputError,
+                       "the 'base_translation' set does not move the actuators: x_B is undetermined");
+    x.normalize();
   }
-  // x_B: least-squares direction of board travel against the common actuator displacement.
-  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
-  double d_mean = 0;
-  std::vector<std::pair<Eigen::Vector3d, double>> travel;
-  for (const Sample* s : translations) {
-    if (!s->board) continue;
-    travel.emplace_back(s->board->X_CT.translation(), s->q.mean());
-    p_mean += travel.back().first;
-    d_mean += travel.back().second;
-  }
-  p_mean /= static_cast<double>(travel.size());
-  d_mean /= static_cast<double>(travel.size());
-  double dd = 0;
-  for (const auto& [p, d] : travel) {
-    x += (d - d_mean) * (p - p_mean);
-    dd += (d - d_mean) * (d - d_mean);
-  }
-  PMCAL_THROW_UNLESS(dd > 1e-12 && x.norm() > 1e-9, InputError,
-                     "the 'base_translation' set does not move the actuators: x_B is undetermined");
-  x.normalize();
 
+  BaseAxes out;
+  out.refine = R_CB_fallback != nullptr;
   out.axes_angle_error = std::abs(std::asin(std::clamp(x.dot(z), -1.0, 1.0)));
   x = (x - x.dot(z) * z).normalized();
-  out.R_CB.col(0) = x;
-  out.R_CB.col(1) = z.cross(x);
-  out.R_CB.col(2) = z;
+  out.R_CB << x, z.cross(x), z;
   return out;
 }
 

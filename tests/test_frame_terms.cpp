@@ -6,11 +6,13 @@
 #include "pmcal/frame_terms.hpp"
 #include "pmcal/identify.hpp"
 #include "pmcal/jacobian_method.hpp"
+#include "combinations.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using namespace pmcal;
+using testing::combinations;
 
 namespace {
 
@@ -38,17 +40,6 @@ Problem make_problem(const ParameterSet& truth, int poses, std::uint64_t seed, c
   p.unknowns.reference = initial_setup(kModel, kModel.nominal().values(), p.identification);
   p.predicted = predicted_samples(kModel, kModel.nominal().values(), p.unknowns.reference, p.identification);
   return p;
-}
-
-/// Every identifiable combination of the report, evaluated on a geometry.
-VectorXd combinations(const IdentifiabilityReport& report, const ParameterSet& g) {
-  VectorXd v(static_cast<Eigen::Index>(report.identifiable.size()));
-  for (std::size_t i = 0; i < report.identifiable.size(); ++i) {
-    double sum = 0;
-    for (const auto& [name, c] : report.identifiable[i].terms) sum += c * g.value(name);
-    v[static_cast<Eigen::Index>(i)] = sum;
-  }
-  return v;
 }
 
 void check_derivatives(const std::vector<ResidualBlock>& blocks, const VectorXd& xi, const VectorXd& nu) {

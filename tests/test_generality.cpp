@@ -11,11 +11,13 @@
 #include "pmcal/calibrate.hpp"
 #include "pmcal/jacobian_method.hpp"
 #include "pmcal/simulate.hpp"
+#include "combinations.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using namespace pmcal;
+using testing::combinations;
 
 namespace {
 
@@ -64,17 +66,6 @@ std::vector<Sample> session(const MechanismModel& model, const ParameterSet& tru
     samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "validation", sigmas));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = std::to_string(k);
   return samples;
-}
-
-/// The identifiable combinations of a report, evaluated on a geometry.
-VectorXd combinations(const IdentifiabilityReport& report, const ParameterSet& g) {
-  VectorXd v(static_cast<Eigen::Index>(report.identifiable.size()));
-  for (std::size_t i = 0; i < report.identifiable.size(); ++i) {
-    double sum = 0;
-    for (const auto& [name, c] : report.identifiable[i].terms) sum += c * g.value(name);
-    v[static_cast<Eigen::Index>(i)] = sum;
-  }
-  return v;
 }
 
 /// Rigid motions of the gough's base anchors (frame = 0) or platform anchors (1):
@@ -252,10 +243,8 @@ TEST_CASE("Joint (ikm + legs) on noisy H4 data: the residuals are as large as th
     CHECK(id.variance_factor < 1.4);
     REQUIRE(!id.combinations.empty());
     for (const IdentifiedCombination& c : id.combinations) {
-      double true_value = 0;
-      for (const auto& [name, coefficient] : c.combination.terms) true_value += coefficient * truth.value(name);
       INFO(c.combination.text());
-      CHECK(std::abs(c.value - true_value) < 4.5 * c.sd);
+      CHECK(std::abs(c.value - testing::value_of(c.combination, truth)) < 4.5 * c.sd);
     }
   }
 }

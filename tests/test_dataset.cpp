@@ -132,6 +132,19 @@ TEST_CASE("A dataset survives a write and read back bit for bit", "[dataset]") {
   const fs::path camera = dir.parent_path() / "camera_source.yaml";
   write(camera, "%YAML:1.0\n---\nimage_width: 1024\nimage_height: 768\n");
   Dataset data = synthetic_dataset();
+  // Some observations carry a full covariance (a correlated one of full rank will do).
+  for (std::size_t k = 0; k < data.samples.size(); k += 2) {
+    Sample& s = data.samples[k];
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Random();
+    A.diagonal().array() += 3.0;
+    Eigen::Matrix<double, 6, 6> C = 1e-7 * A * A.transpose() / 3.0;
+    C = C.triangularView<Eigen::Upper>().toDenseMatrix().selfadjointView<Eigen::Upper>();  // exactly symmetric
+    if (s.board) {
+      s.board->covariance = C;
+      s.board->sigma = C.diagonal().cwiseSqrt();
+    }
+    if (!s.rods.empty()) s.rods.front().covariance = 0.1 * C;
+  }
   data.camera_file = camera;
   fs::create_directories(dir / "frames");
   data.image_dir = dir / "frames";
@@ -167,7 +180,9 @@ TEST_CASE("A dataset survives a write and read back bit for bit", "[dataset]") {
       CHECK(b.board->X_CT.translation() == a.board->X_CT.translation());
       // Stored as a rotation vector: the matrix comes back to rounding only.
       CHECK((b.board->X_CT.linear() - a.board->X_CT.linear()).cwiseAbs().maxCoeff() < 1e-15);
-      CHECK(b.board->sigma == a.board->sigma);
+      CHECK((b.board->sigma - a.board->sigma).cwiseAbs().maxCoeff() <= 1e-15 * a.board->sigma.maxCoeff());
+      REQUIRE(b.board->covariance.has_value() == a.board->covariance.has_value());
+      if (a.board->covariance) CHECK(*b.board->covariance == *a.board->covariance);
     }
     REQUIRE(b.rods.size() == a.rods.size());
     for (std::size_t r = 0; r < a.rods.size(); ++r) {
@@ -177,6 +192,8 @@ TEST_CASE("A dataset survives a write and read back bit for bit", "[dataset]") {
       if (a.rods[r].m_C) CHECK(*b.rods[r].m_C == *a.rods[r].m_C);
       CHECK(b.rods[r].sigma_u == a.rods[r].sigma_u);
       CHECK(b.rods[r].sigma_m == a.rods[r].sigma_m);
+      REQUIRE(b.rods[r].covariance.has_value() == a.rods[r].covariance.has_value());
+      if (a.rods[r].covariance) CHECK(*b.rods[r].covariance == *a.rods[r].covariance);
     }
   }
   int temporaries = 0;
@@ -309,6 +326,31 @@ TEST_CASE("Malformed board_poses.csv and leg_lines.csv are named with their row"
         {"column 'my' is not a number: 'x'"});
   fails("leg_lines.csv", "image,rod,ux,uy,uz,sd_u\n0,1,1,0,0,-1e-3\n",
         {"column 'sd_u' must be positive"});
+  // Covariance columns: all 21 or none, all cells of a row or none, and a covariance.
+  std::string header = "image,rx,ry,rz,tx,ty,tz", identity, partial, negative;
+  const char* axes[] = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j) {
+      header += fmt::format(",cov_{}_{}", axes[i], axes[j]);
+      identity += i == j ? ",1e-6" : ",0";
+      partial += i == j && i > 0 ? ",1e-6" : (i == j ? "," : ",0");
+      negative += i == j ? ",1e-6" : (i == 0 && j == 1 ? ",2e-6" : ",0");
+    }
+  fails("board_poses.csv", "image,rx,ry,rz,tx,ty,tz,cov_tx_tx\n0,0,0,0,0,0,1,1e-6\n",
+        {"missing column 'cov_tx_ty'"});
+  fails("board_poses.csv", header + "\n0,0,0,0,0,0,1" + partial + "\n",
+        {"board_poses.csv: row 1", "must be given in full or left empty"});
+  fails("board_poses.csv", header + "\n0,0,0,0,0,0,1" + negative + "\n",
+        {"board_poses.csv: row 1", "not symmetric positive semi-definite"});
+  const fs::path dir = write_files("covariance", example_files());
+  write(dir / "board_poses.csv", header + "\n0,0,0,0,0,0,1" + identity + "\n1,0,0,0,0,0,1" +
+                                     std::string(21, ',') + "\n");
+  const Dataset read = pmcal::read_dataset(dir, 4);
+  REQUIRE(read.samples[0].board);
+  REQUIRE(read.samples[0].board->covariance);
+  CHECK(read.samples[0].board->sigma[3] == Approx(1e-3));  // the covariance's diagonal
+  REQUIRE(read.samples[1].board);
+  CHECK_FALSE(read.samples[1].board->covariance);  // empty cells: the defaults
 }
 
 TEST_CASE("write_dataset refuses what would not read back", "[dataset]") {

@@ -11,6 +11,7 @@
 #include "pmcal/calibrate.hpp"
 #include "pmcal/jacobian_method.hpp"
 #include "pmcal/simulate.hpp"
+#include "pmcal/so3.hpp"
 #include "combinations.hpp"
 #include "pmcal_catch.hpp"
 
@@ -284,4 +285,131 @@ TEST_CASE("H4 Jacobian residuals follow the camera rotation: derivatives equal c
     CHECK((dr_dnu - D).cwiseAbs().maxCoeff() < 1e-5 * std::max(1.0, dr_dnu.cwiseAbs().maxCoeff()));
     CHECK(dr_dnu.rightCols(9).cwiseAbs().maxCoeff() == 0.0);  // only the camera rotation
   }
+}
+
+namespace {
+
+/// A random covariance with standard deviations `sd` along `basis` (6 x k) and
+/// correlations up to ~0.8 between them, and a factor F with F F^T = covariance.
+struct Covariance {
+  MatrixXd C, F;
+};
+
+Covariance random_covariance(const MatrixXd& basis, const VectorXd& sd, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss;
+  const Eigen::Index k = sd.size();
+  MatrixXd A(k, k);
+  for (Eigen::Index i = 0; i < k; ++i)
+    for (Eigen::Index j = 0; j < k; ++j) A(i, j) = (i == j ? 1.0 : 0.0) + 0.5 * gauss(rng);
+  MatrixXd R = A * A.transpose();  // then scaled to a correlation matrix
+  const VectorXd d = R.diagonal().cwiseSqrt().cwiseInverse();
+  R = d.asDiagonal() * R * d.asDiagonal();
+  const MatrixXd Cz = sd.asDiagonal() * R * sd.asDiagonal();
+  const MatrixXd L = Cz.llt().matrixL();
+  return {basis * Cz * basis.transpose(), basis * L};
+}
+
+/// Mean of r r^T over the blocks' residuals at (xi, nu = 0), one evaluation per trial.
+MatrixXd residual_second_moment(const std::vector<std::vector<VectorXd>>& residuals) {
+  const Eigen::Index n = residuals.front().front().size();
+  MatrixXd M = MatrixXd::Zero(n, n);
+  int count = 0;
+  for (const auto& trial : residuals)
+    for (const VectorXd& r : trial) {
+      REQUIRE(r.size() == n);
+      M += r * r.transpose();
+      ++count;
+    }
+  return M / count;
+}
+
+}  // namespace
+
+TEST_CASE("Full observation covariances whiten the IKM, legs and line-Jacobian residuals",
+          "[generality][covariance]") {
+  // Each board pose and rod line gets its own correlated, anisotropic covariance (the
+  // rods' in (u, m), rank 4), the observations are drawn from it, and the residuals at
+  // the truth must come out with unit covariance. With the standard deviations alone
+  // they must not: the test can tell full whitening from per-axis weights.
+  const ParameterSet truth = perturbed(kGough, 3);
+  const VectorXd xi = truth.values();
+  const Setup setup = camera_above(2.2);
+  const std::vector<Sample> clean = session(kGough, truth, setup, 4, 5);
+  FrameUnknowns unknowns;
+  unknowns.reference = setup;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss;
+  // One covariance per observation, kept over the trials.
+  std::vector<Sample> design;
+  for (const Sample* s : select(clean, "identification")) design.push_back(*s);
+  std::vector<Covariance> board_cov, rod_cov;
+  for (Sample& s : design) {
+    REQUIRE(s.board);
+    VectorXd sd(6);
+    sd << 3e-4, 3e-4, 2e-3, 2e-3, 2e-3, 5e-4;
+    board_cov.push_back(random_covariance(MatrixXd::Identity(6, 6), sd, rng));
+    s.board->covariance = board_cov.back().C;
+    s.board->sigma = board_cov.back().C.diagonal().cwiseSqrt();
+    for (RodObservation& r : s.rods) {
+      REQUIRE(r.m_C);
+      // Across the line: du = a1 e1 + a2 e2, dp = b1 e1 + b2 e2 (p the point nearest C),
+      // dm = dp x u + p x du.
+      const Eigen::Vector3d u = r.u_C, p = u.cross(*r.m_C);
+      const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+      MatrixXd basis = MatrixXd::Zero(6, 4);
+      basis.block<3, 1>(0, 0) = e1;
+      basis.block<3, 1>(0, 1) = e2;
+      basis.block<3, 1>(3, 0) = p.cross(e1);
+      basis.block<3, 1>(3, 1) = p.cross(e2);
+      basis.block<3, 1>(3, 2) = e1.cross(u);
+      basis.block<3, 1>(3, 3) = e2.cross(u);
+      rod_cov.push_back(random_covariance(basis, Eigen::Vector4d(2e-4, 3e-3, 2e-4, 4e-3), rng));
+      r.covariance = rod_cov.back().C;
+      r.sigma_u = 3e-3;
+      r.sigma_m = 4e-3;
+    }
+  }
+  constexpr int kTrials = 300;
+  std::vector<std::vector<VectorXd>> ikm(kTrials), legs(kTrials), lines(kTrials), legs_sd(kTrials);
+  for (int t = 0; t < kTrials; ++t) {
+    std::vector<Sample> noisy = design;
+    std::size_t b = 0, k = 0;
+    for (Sample& s : noisy) {
+      VectorXd z(6);
+      for (auto& v : z) v = gauss(rng);
+      const VectorXd n = board_cov[b++].F * z;  // (dp, dw)
+      s.board->X_CT.translation() += n.head<3>();
+      s.board->X_CT.linear() = exp_so3(n.tail<3>()) * s.board->X_CT.linear();
+      for (RodObservation& r : s.rods) {
+        VectorXd y(4);
+        for (auto& v : y) v = gauss(rng);
+        const VectorXd n_um = rod_cov[k++].F * y;
+        const Eigen::Vector3d u = (r.u_C + n_um.head<3>()).normalized();
+        Eigen::Vector3d m = *r.m_C + n_um.tail<3>();
+        r.u_C = u;
+        r.m_C = m - m.dot(u) * u;
+      }
+    }
+    std::vector<const Sample*> ptrs;
+    for (const Sample& s : noisy) ptrs.push_back(&s);
+    const VectorXd nu = VectorXd::Zero(12);
+    for (const auto& block : ikm_blocks(kGough, xi, unknowns, ptrs)) ikm[t].push_back(block(xi, nu, nullptr, nullptr));
+    for (const auto& block : leg_blocks(kGough, unknowns, ptrs)) legs[t].push_back(block(xi, nu, nullptr, nullptr));
+    for (const auto& block : line_jacobian_blocks(kGough, xi, unknowns, ptrs))
+      lines[t].push_back(block(xi, nu, nullptr, nullptr));
+    for (Sample& s : noisy)
+      for (RodObservation& r : s.rods) r.covariance.reset();
+    for (const auto& block : leg_blocks(kGough, unknowns, ptrs)) legs_sd[t].push_back(block(xi, nu, nullptr, nullptr));
+  }
+  // 300 trials x 4 images (x 6 rods): the diagonal's sampling error is ~6% (3% for rods).
+  for (const auto& [name, residuals] :
+       {std::pair{"ikm", &ikm}, std::pair{"legs", &legs}, std::pair{"line jacobian", &lines}}) {
+    const MatrixXd M = residual_second_moment(*residuals);
+    INFO(name << ": mean r r^T =\n" << M);
+    CHECK(M.rows() >= 4);
+    CHECK((M - MatrixXd::Identity(M.rows(), M.cols())).cwiseAbs().maxCoeff() < 0.15);
+  }
+  const MatrixXd M_sd = residual_second_moment(legs_sd);
+  INFO("legs with the standard deviations only: mean r r^T =\n" << M_sd);
+  CHECK((M_sd - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff() > 0.5);
 }

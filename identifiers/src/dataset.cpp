@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include <ceres/rotation.h>
+#include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
 
 #include "pmcal/csv.hpp"
@@ -25,6 +26,16 @@ namespace {
 constexpr const char* kManifest = "dataset.yaml";
 const std::array<std::string, 6> kBoardSigmaColumns = {"sd_tx", "sd_ty", "sd_tz",
                                                        "sd_rx", "sd_ry", "sd_rz"};
+const std::array<std::string, 6> kBoardAxes = {"tx", "ty", "tz", "rx", "ry", "rz"};
+const std::array<std::string, 6> kRodAxes = {"ux", "uy", "uz", "mx", "my", "mz"};
+
+/// The 21 covariance columns cov_<a>_<b>, upper triangle row by row.
+std::vector<std::string> covariance_columns(const std::array<std::string, 6>& axes) {
+  std::vector<std::string> names;
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j) names.push_back(fmt::format("cov_{}_{}", axes[i], axes[j]));
+  return names;
+}
 
 /// dataset.yaml, with every file resolved against the dataset directory.
 struct Manifest {
@@ -142,6 +153,48 @@ Sample& sample_of(const CsvTable& t, std::size_t row, std::size_t c_image, Datas
   return data.samples[it->second];
 }
 
+/// The covariance columns of a table: none, or all 21 (an InputError names a missing one).
+std::optional<std::vector<std::size_t>> find_covariance(const CsvTable& t,
+                                                        const std::array<std::string, 6>& axes) {
+  const std::vector<std::string> names = covariance_columns(axes);
+  for (const std::string& n : names)
+    if (t.find_column(n)) return t.columns(names);
+  return std::nullopt;
+}
+
+/// Row `row`'s covariance: nullopt when its cells are all empty; else symmetric positive
+/// semi-definite with a positive diagonal, or an InputError naming the row.
+std::optional<Matrix6d> covariance(const CsvTable& t, std::size_t row,
+                                   const std::vector<std::size_t>& c) {
+  Matrix6d C;
+  int given = 0, k = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j, ++k) {
+      const std::optional<double> v = t.optional_number(row, c[static_cast<std::size_t>(k)]);
+      given += v.has_value();
+      C(i, j) = C(j, i) = v.value_or(0.0);
+    }
+  if (given == 0) return std::nullopt;
+  PMCAL_THROW_UNLESS(given == 21, InputError,
+                     "{}: the covariance (columns cov_*) must be given in full or left empty",
+                     t.where(row));
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(C);
+  const double top = eig.eigenvalues().cwiseAbs().maxCoeff();
+  PMCAL_THROW_UNLESS(C.allFinite() && (C.diagonal().array() > 0).all() &&
+                         eig.eigenvalues().minCoeff() >= -1e-9 * top,
+                     InputError,
+                     "{}: the covariance (columns cov_*) is not symmetric positive semi-definite "
+                     "with a positive diagonal (smallest eigenvalue {:.3g})",
+                     t.where(row), eig.eigenvalues().minCoeff());
+  return C;
+}
+
+/// Appends the 21 upper-triangle cells of `C`, or 21 empty cells.
+void append_covariance(std::vector<std::string>& row, const std::optional<Matrix6d>& C) {
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j) row.push_back(C ? format_double((*C)(i, j)) : "");
+}
+
 /// A standard deviation: the column's value if present and non-empty, else `fallback`.
 double sigma(const CsvTable& t, std::size_t row, std::optional<std::size_t> c, double fallback) {
   if (!c) return fallback;
@@ -158,6 +211,7 @@ void read_board_poses(const fs::path& file, Dataset& data,
   const auto c_r = t.columns({"rx", "ry", "rz"}), c_t = t.columns({"tx", "ty", "tz"});
   std::array<std::optional<std::size_t>, 6> c_sd;
   for (int k = 0; k < 6; ++k) c_sd[k] = t.find_column(kBoardSigmaColumns[k]);
+  const auto c_cov = find_covariance(t, kBoardAxes);
   for (std::size_t row = 0; row < t.rows(); ++row) {
     Sample& s = sample_of(t, row, c_image, data, by_image);
     PMCAL_THROW_UNLESS(!s.board, InputError, "{}: a second board pose for image '{}'",
@@ -168,7 +222,12 @@ void read_board_poses(const fs::path& file, Dataset& data,
     BoardObservation board;
     board.X_CT.linear() = R_CT;
     board.X_CT.translation() = t.numbers(row, c_t);
-    for (int k = 0; k < 6; ++k) board.sigma[k] = sigma(t, row, c_sd[k], board.sigma[k]);
+    if (c_cov) board.covariance = covariance(t, row, *c_cov);
+    if (board.covariance) {
+      board.sigma = board.covariance->diagonal().cwiseSqrt();  // the sd columns are then ignored
+    } else {
+      for (int k = 0; k < 6; ++k) board.sigma[k] = sigma(t, row, c_sd[k], board.sigma[k]);
+    }
     s.board = board;
   }
 }
@@ -183,6 +242,7 @@ void read_leg_lines(const fs::path& file, Dataset& data,
   const bool has_m = c_m[0] || c_m[1] || c_m[2];
   if (has_m) t.columns({"mx", "my", "mz"});  // all three or none: names the missing one
   const auto c_su = t.find_column("sd_u"), c_sm = t.find_column("sd_m");
+  const auto c_cov = find_covariance(t, kRodAxes);
   std::set<std::pair<std::string, int>> seen;  // (image, rod)
   for (std::size_t row = 0; row < t.rows(); ++row) {
     Sample& s = sample_of(t, row, c_image, data, by_image);
@@ -211,6 +271,7 @@ void read_leg_lines(const fs::path& file, Dataset& data,
     }
     obs.sigma_u = sigma(t, row, c_su, obs.sigma_u);
     obs.sigma_m = sigma(t, row, c_sm, obs.sigma_m);
+    if (c_cov) obs.covariance = covariance(t, row, *c_cov);
     s.rods.push_back(obs);
   }
   for (Sample& s : data.samples)
@@ -266,8 +327,22 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
   std::vector<std::string> header = {"image", "set"};
   for (Eigen::Index i = 1; i <= n; ++i) header.push_back(fmt::format("q{}", i));
   std::string joints = csv_line(header);
-  std::string boards = "image,rx,ry,rz,tx,ty,tz,sd_tx,sd_ty,sd_tz,sd_rx,sd_ry,sd_rz\n";
-  std::string legs = "image,rod,ux,uy,uz,mx,my,mz,sd_u,sd_m\n";
+  // The covariance columns are written when some observation has a covariance.
+  bool board_cov = false, rod_cov = false;
+  for (const Sample& s : data.samples) {
+    board_cov = board_cov || (s.board && s.board->covariance);
+    for (const RodObservation& r : s.rods) rod_cov = rod_cov || r.covariance.has_value();
+  }
+  std::vector<std::string> board_header = {"image", "rx", "ry", "rz", "tx", "ty", "tz"};
+  board_header.insert(board_header.end(), kBoardSigmaColumns.begin(), kBoardSigmaColumns.end());
+  std::vector<std::string> rod_header = {"image", "rod", "ux", "uy", "uz",
+                                         "mx",    "my",  "mz", "sd_u", "sd_m"};
+  if (board_cov)
+    for (const std::string& c : covariance_columns(kBoardAxes)) board_header.push_back(c);
+  if (rod_cov)
+    for (const std::string& c : covariance_columns(kRodAxes)) rod_header.push_back(c);
+  std::string boards = csv_line(board_header);
+  std::string legs = csv_line(rod_header);
   std::set<std::string> images;
   for (const Sample& s : data.samples) {
     check_name(s.image, "image", s.image);
@@ -286,7 +361,12 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
       PMCAL_THROW_UNLESS(v.allFinite() && (s.board->sigma.array() > 0).all(), InputError,
                          "cannot write the board pose of image '{}': non-finite value or "
                          "non-positive standard deviation", s.image);
-      boards += csv_line(cells({s.image}, v));
+      PMCAL_THROW_UNLESS(!s.board->covariance || s.board->covariance->allFinite(), InputError,
+                         "cannot write the board pose of image '{}': non-finite covariance",
+                         s.image);
+      std::vector<std::string> row = cells({s.image}, v);
+      if (board_cov) append_covariance(row, s.board->covariance);
+      boards += csv_line(row);
     }
     for (const RodObservation& r : s.rods) {
       PMCAL_THROW_UNLESS(r.rod >= 0 && r.u_C.allFinite() && r.u_C.norm() > 0 &&
@@ -298,6 +378,10 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
       for (int k = 0; k < 3; ++k) row.push_back(r.m_C ? format_double((*r.m_C)[k]) : "");
       row.push_back(format_double(r.sigma_u));
       row.push_back(format_double(r.sigma_m));
+      PMCAL_THROW_UNLESS(!r.covariance || r.covariance->allFinite(), InputError,
+                         "cannot write rod {} of image '{}': non-finite covariance", r.rod,
+                         s.image);
+      if (rod_cov) append_covariance(row, r.covariance);
       legs += csv_line(row);
     }
   }

@@ -1,7 +1,11 @@
 #include "pmcal/frame_terms.hpp"
 
+#include <cassert>
+#include <utility>
+
 #include <ceres/jet.h>
 #include <ceres/rotation.h>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
@@ -11,12 +15,6 @@
 namespace pmcal {
 
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 /// Inverse of the left Jacobian of SO(3): d log(exp(a) exp(e)) / da at a = 0.
 Eigen::Matrix3d left_jacobian_inverse(const Eigen::Vector3d& e) {
@@ -59,9 +57,9 @@ Eigen::Matrix<double, 6, N> twist_derivative(const Vector3<ceres::Jet<double, N>
   return D;
 }
 
-/// Whitening W (rows: informative directions) for residuals of covariance G S G^T.
-Eigen::MatrixXd whitening(const Eigen::MatrixXd& G, const Eigen::VectorXd& sigma) {
-  const Eigen::MatrixXd cov = G * sigma.cwiseAbs2().asDiagonal() * G.transpose();
+/// Whitening W (rows: informative directions) for residuals r = G n, n of covariance S.
+Eigen::MatrixXd whitening(const Eigen::MatrixXd& G, const Eigen::MatrixXd& S) {
+  const Eigen::MatrixXd cov = G * S * G.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
   const double top = eig.eigenvalues().maxCoeff();
   std::vector<Eigen::Index> keep;
@@ -146,11 +144,6 @@ IkmEvaluation evaluate_ikm(const MechanismModel& model, const Eigen::VectorXd& x
   out.d_nu = d_tw * D.leftCols<12>();
   out.d_noise = d_tw * D.rightCols<6>();
   return out;
-}
-
-Eigen::Matrix<double, 6, 1> board_sigma(const BoardObservation& board) {
-  // BoardObservation::sigma is (position, angle); the Jet order above is (dp, dw) too.
-  return board.sigma;
 }
 
 }  // namespace
@@ -240,7 +233,7 @@ std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::
     if (!s->board) continue;
     // Weights fixed at the start point: the covariance the board noise gives the residuals.
     const IkmEvaluation start = evaluate_ikm(model, xi, nu0, unknowns.reference, *s, true);
-    const Eigen::MatrixXd W = whitening(start.d_noise, board_sigma(*s->board));
+    const Eigen::MatrixXd W = whitening(start.d_noise, board_covariance(*s->board));  // (dp, dw), as the Jet order
     blocks.push_back([&model, ref = unknowns.reference, sample = *s, W](
                          const Eigen::VectorXd& x, const Eigen::VectorXd& nu,
                          Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
@@ -261,8 +254,38 @@ struct RodEvaluation {
   Eigen::MatrixXd d_camera, d_ends;
 };
 
+/// The two directions across the measured line that span evaluate_rod's residuals.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> across(const RodObservation& obs) {
+  const Eigen::Vector3d e1 = obs.u_C.unitOrthogonal();
+  return {e1, obs.u_C.cross(e1)};
+}
+
+/// Whitening of evaluate_rod's raw residuals (u.e1, u.e2[, offset.e1, offset.e2]):
+/// to first order their noise is (-e1.du, -e2.du, e1.dp, e2.dp).
+Eigen::MatrixXd rod_whitening(const RodObservation& obs) {
+  const Eigen::Index rows = obs.m_C ? 4 : 2;
+  if (!obs.covariance) {
+    Eigen::Vector4d w(1 / obs.sigma_u, 1 / obs.sigma_u, 1 / obs.sigma_m, 1 / obs.sigma_m);
+    return Eigen::MatrixXd(w.head(rows).asDiagonal());
+  }
+  const auto [e1, e2] = across(obs);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(rows, 6);
+  E.block<1, 3>(0, 0) = -e1.transpose();
+  E.block<1, 3>(1, 0) = -e2.transpose();
+  if (rows == 4) {
+    E.block<1, 3>(2, 3) = e1.transpose();
+    E.block<1, 3>(3, 3) = e2.transpose();
+  }
+  const Eigen::MatrixXd cov = E * rod_direction_point_covariance(obs) * E.transpose();
+  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  PMCAL_THROW_UNLESS(llt.info() == Eigen::Success, InputError,
+                     "rod {}: its covariance is not positive definite across the line", obs.rod);
+  return llt.matrixL().solve(Eigen::MatrixXd::Identity(rows, rows));
+}
+
 RodEvaluation evaluate_rod(const Setup& ref, const Eigen::VectorXd& nu, const Eigen::Vector3d& A_B,
-                           const Eigen::Vector3d& B_B, const RodObservation& obs) {
+                           const Eigen::Vector3d& B_B, const RodObservation& obs,
+                           const Eigen::MatrixXd& W) {
   using Jet = ceres::Jet<double, 12>;
   Eigen::Matrix<Jet, 12, 1> v;
   for (int k = 0; k < 6; ++k) v[k] = Jet(nu[k], k);
@@ -276,25 +299,31 @@ RodEvaluation evaluate_rod(const Setup& ref, const Eigen::VectorXd& nu, const Ei
   const Vector3<Jet> B_C = R_CB * v.segment<3>(9) + p_CB;
   const Vector3<Jet> u = (B_C - A_C).normalized();
   // Two directions orthogonal to the measured u span the direction error.
-  const Eigen::Vector3d e1 = obs.u_C.unitOrthogonal(), e2 = obs.u_C.cross(e1);
-  std::vector<Jet> r = {u.dot(e1.cast<Jet>()) / obs.sigma_u, u.dot(e2.cast<Jet>()) / obs.sigma_u};
+  const auto [e1, e2] = across(obs);
+  std::vector<Jet> r = {u.dot(e1.cast<Jet>()), u.dot(e2.cast<Jet>())};
   if (obs.m_C) {
     // Offset of the measured line's point nearest the camera centre from the predicted line.
     const Eigen::Vector3d p_obs = obs.u_C.cross(*obs.m_C);
     const Vector3<Jet> d = p_obs.cast<Jet>() - A_C;
     const Vector3<Jet> offset = d - d.dot(u) * u;
-    r.push_back(offset.dot(e1.cast<Jet>()) / obs.sigma_m);
-    r.push_back(offset.dot(e2.cast<Jet>()) / obs.sigma_m);
+    r.push_back(offset.dot(e1.cast<Jet>()));
+    r.push_back(offset.dot(e2.cast<Jet>()));
   }
+  const auto rows = static_cast<Eigen::Index>(r.size());
+  assert(W.rows() == rows && W.cols() == rows);
   RodEvaluation out;
-  out.r.resize(static_cast<Eigen::Index>(r.size()));
-  out.d_camera.resize(out.r.size(), 6);
-  out.d_ends.resize(out.r.size(), 6);
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    out.r[static_cast<Eigen::Index>(i)] = r[i].a;
-    out.d_camera.row(static_cast<Eigen::Index>(i)) = r[i].v.head<6>().transpose();
-    out.d_ends.row(static_cast<Eigen::Index>(i)) = r[i].v.tail<6>().transpose();
+  out.r.resize(rows);
+  out.d_camera.resize(rows, 6);
+  out.d_ends.resize(rows, 6);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Jet& e = r[static_cast<std::size_t>(i)];
+    out.r[i] = e.a;
+    out.d_camera.row(i) = e.v.head<6>().transpose();
+    out.d_ends.row(i) = e.v.tail<6>().transpose();
   }
+  out.r = W * out.r;
+  out.d_camera = W * out.d_camera;
+  out.d_ends = W * out.d_ends;
   return out;
 }
 
@@ -321,12 +350,12 @@ std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUn
   std::vector<ResidualBlock> blocks;
   for (const Sample* s : samples)
     for (const RodObservation& obs : s->rods)
-      blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs](
-                           const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
-                           Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+      blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs,
+                        W = rod_whitening(obs)](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                                Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
         Eigen::MatrixXd dAB_dxi;
         const Rod rod = rod_at_joints(model, xi, q, obs.rod, image, dr_dxi || dr_dnu ? &dAB_dxi : nullptr);
-        const RodEvaluation e = evaluate_rod(ref, nu, rod.A, rod.B, obs);
+        const RodEvaluation e = evaluate_rod(ref, nu, rod.A, rod.B, obs, W);
         if (dr_dxi) *dr_dxi = e.d_ends * dAB_dxi;
         if (dr_dnu) {
           dr_dnu->setZero(e.r.size(), nu.size());
@@ -415,9 +444,7 @@ std::vector<ResidualBlock> line_jacobian_blocks(const MechanismModel& model,
                          obs.rod, model.name(), rods.size());
       const LineRowEvaluation start =
           evaluate_line_row(unknowns.reference, nu0, rods[obs.rod].A, rods[obs.rod].B, obs);
-      Eigen::VectorXd sigma(6);
-      sigma << Eigen::Vector3d::Constant(obs.sigma_u), Eigen::Vector3d::Constant(obs.sigma_m);
-      const Eigen::MatrixXd W = whitening(start.d_noise, sigma);
+      const Eigen::MatrixXd W = whitening(start.d_noise, rod_direction_point_covariance(obs));
       blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs, W](
                            const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                            Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {

@@ -138,6 +138,7 @@ class BoardObserver final : public pmcal::Observer {
     pmcal::BoardObservation board;
     board.X_CT = X_CT;
     board.sigma = cov.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseMax(1e-12);
+    board.covariance = cov;
     sample.board = board;
 
     if (overlay != nullptr) draw(*overlay, c, *detection, X_CT);

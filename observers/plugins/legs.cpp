@@ -16,6 +16,7 @@
 
 #include "pmcal/error.hpp"
 #include "pmcal/observer.hpp"
+#include "pmcal/so3.hpp"
 
 namespace {
 
@@ -806,6 +807,12 @@ class LegsObserver final : public pmcal::Observer {
       obs.m_C = p.cross(u);
       obs.sigma_u = std::max(std::sqrt(var_u), 1e-9);
       obs.sigma_m = std::max(std::sqrt(var_p), 1e-9);
+      // Of (u, m), m = p x u: dm = [p]x du - [u]x dp.
+      Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
+      T.topLeftCorner<3, 3>().setIdentity();
+      T.bottomLeftCorner<3, 3>() = pmcal::skew(p);
+      T.bottomRightCorner<3, 3>() = -pmcal::skew(u);
+      obs.covariance = T * cov * T.transpose();
       sample.rods.push_back(obs);
 
       if (overlay != nullptr) {

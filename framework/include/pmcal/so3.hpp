@@ -6,6 +6,13 @@
 
 namespace pmcal {
 
+/// [v]x: skew(v) a = v x a.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
 /// exp([w]x): the rotation by |w| about w / |w|.
 inline Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
   const double angle = w.norm();

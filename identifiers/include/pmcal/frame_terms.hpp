@@ -39,9 +39,9 @@ std::vector<ResidualBlock> ikm_blocks(const MechanismModel& model, const Eigen::
                                       const std::vector<const Sample*>& samples);
 
 /// One legs block per observed rod: the predicted direction's components
-/// orthogonal to the measured one over sigma_u and, when the line's position was
-/// measured, the offset of its point nearest the camera centre from the predicted
-/// line over sigma_m.
+/// orthogonal to the measured one and, when the line's position was measured, the
+/// offset of its point nearest the camera centre from the predicted line; whitened by
+/// the observation's covariance (rod_direction_point_covariance).
 std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUnknowns& unknowns,
                                       const std::vector<const Sample*>& samples);
 

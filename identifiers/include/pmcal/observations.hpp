@@ -12,11 +12,15 @@
 
 namespace pmcal {
 
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
 /// Pose of the calibration board (target frame T) in the camera frame, with the
 /// standard deviations of its twist: X_CT <- (p + dp, exp([dw]x) R), twist (dp, dw).
 struct BoardObservation {
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
   Eigen::Matrix<double, 6, 1> sigma = Eigen::Matrix<double, 6, 1>::Constant(1e-3);
+  /// Full covariance of (dp, dw) when the observer gave one; its diagonal is sigma^2.
+  std::optional<Matrix6d> covariance;
 };
 
 /// Axis line of one rod (index into MechanismModel::legs()), in the camera frame:
@@ -28,7 +32,16 @@ struct RodObservation {
   std::optional<Eigen::Vector3d> m_C;
   double sigma_u = 1e-3;  ///< rad, per direction component orthogonal to u
   double sigma_m = 1e-3;  ///< m: position of the line at its point nearest the camera centre, per axis
+  /// Full covariance of (u_C, m_C) when the observer gave one (rank 4, or 2 without m_C);
+  /// sigma_u and sigma_m are then its largest standard deviations across the line.
+  std::optional<Matrix6d> covariance;
 };
+
+/// The covariance of (dp, dw): `covariance`, or diag(sigma^2).
+Matrix6d board_covariance(const BoardObservation& board);
+/// The covariance of (u_C, p_C), p_C = u_C x m_C the axis point nearest C: from
+/// `covariance`, or sigma_u^2 and sigma_m^2 on each axis across the line.
+Matrix6d rod_direction_point_covariance(const RodObservation& rod);
 
 /// Everything recorded at one configuration of the robot (one image).
 struct Sample {

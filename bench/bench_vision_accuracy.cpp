@@ -1,14 +1,19 @@
 // Accuracy of the observers on rendered images of the I4's built-in scene, against
 // the renderer's ground truth, over sensor noise and optical blur. Run by hand:
 //
-//   build/bench/bench_vision_accuracy [poses per cell, default 8]
+//   build/bench/bench_vision_accuracy [poses per cell, default 8] [board spec]
+//
+// With a board spec (e.g. the default experiment's charuco:8x6:0.05:0.037) that board
+// is centred on the end-effector as `board_pose: centred` puts it.
 //
 // Columns: board corner RMS error (px), board position and rotation errors (RMS
-// over poses, mm and mrad), rod direction error (RMS over rods and poses, mrad),
-// rod line position error (RMS, mm), the same two errors in units of the observer's
-// reported sigma_u and sigma_m (RMS; the position's largest component), and the
-// fraction of rods measured; then the rod direction error per rod and per leg at
-// noise 1 and blur 0.7 px.
+// over poses, mm and mrad), the board pose error's chi-square over its 6 degrees of
+// freedom under the observer's full covariance (mean; 1 when honest), rod direction
+// error (RMS over rods and poses, mrad), rod line position error (RMS, mm), the same
+// two errors in units of the observer's reported sigma_u and sigma_m (RMS; the
+// position's largest component), the rod line error's chi-square over its 4 degrees of
+// freedom under the full covariance (mean), and the fraction of rods measured; then
+// the rod direction error per rod and per leg at noise 1 and blur 0.7 px.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,7 +28,11 @@
 int main(int argc, char** argv) {
   const int poses = argc > 1 ? std::atoi(argv[1]) : 8;
   const pmcal::i4::I4Model model;
-  const pmcal::SceneFile file = pmcal::default_scene("i4");
+  pmcal::SceneFile file = pmcal::default_scene("i4");
+  if (argc > 2) {
+    file.board = pmcal::parse_board_spec(argv[2]);
+    file.X_ET = pmcal::centred_board_pose(file.board, file.X_BC);
+  }
   const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
   const auto board = pmcal::load_observer(loader, "board");
   const auto legs = pmcal::load_observer(loader, "legs");
@@ -41,8 +50,9 @@ int main(int argc, char** argv) {
   context.board = scene.board;
   context.setup = scene.setup;
 
-  std::printf("%-6s %-6s %8s %8s %8s %8s %8s %8s %6s %6s %8s\n", "noise", "blur", "boards",
-              "corner", "pos_mm", "rot_mrad", "u_mrad", "p_mm", "u/sd", "p/sd", "rods");
+  std::printf("%-6s %-6s %8s %8s %8s %8s %7s %8s %8s %6s %6s %7s %8s\n", "noise", "blur",
+              "boards", "corner", "pos_mm", "rot_mrad", "b_chi2", "u_mrad", "p_mm", "u/sd", "p/sd",
+              "l_chi2", "rods");
   // Per rod, at noise 1 grey level and blur 0.7 px: direction error RMS (mrad) and count.
   std::vector<double> rod_ss(8, 0.0);
   std::vector<int> rod_n(8, 0);
@@ -51,6 +61,7 @@ int main(int argc, char** argv) {
       std::mt19937_64 rng(7);
       std::uniform_real_distribution<double> uni(-1.0, 1.0);
       double corner_ss = 0, pos_ss = 0, rot_ss = 0, u_ss = 0, p_ss = 0, uz_ss = 0, pz_ss = 0;
+      double board_chi2 = 0, line_chi2 = 0;
       int corners = 0, boards = 0, rods = 0, rods_total = 0;
       for (int k = 0; k < poses; ++k) {
         Eigen::VectorXd X(4);
@@ -75,6 +86,9 @@ int main(int argc, char** argv) {
           pos_ss += (sample.board->X_CT.translation() - r.X_CT.translation()).squaredNorm();
           const Eigen::AngleAxisd e(sample.board->X_CT.linear() * r.X_CT.linear().transpose());
           rot_ss += e.angle() * e.angle();
+          Eigen::Matrix<double, 6, 1> twist;  // (dp, dw) of the measured pose from the true one
+          twist << sample.board->X_CT.translation() - r.X_CT.translation(), e.angle() * e.axis();
+          board_chi2 += twist.dot(pmcal::board_covariance(*sample.board).ldlt().solve(twist)) / 6;
         }
         legs->observe(context, r.image, sample, nullptr);
         rods_total += static_cast<int>(r.rods.size());
@@ -88,16 +102,30 @@ int main(int argc, char** argv) {
           }
           const Eigen::Vector3d dp = obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C);
           p_ss += dp.squaredNorm();
+          // Across the true line: (du.e1, du.e2, dp.e1, dp.e2).
+          const Eigen::Vector3d e1 = t.u_C.unitOrthogonal(), e2 = t.u_C.cross(e1);
+          Eigen::Matrix<double, 4, 6> E = Eigen::Matrix<double, 4, 6>::Zero();
+          E.block<1, 3>(0, 0) = e1.transpose();
+          E.block<1, 3>(1, 0) = e2.transpose();
+          E.block<1, 3>(2, 3) = e1.transpose();
+          E.block<1, 3>(3, 3) = e2.transpose();
+          Eigen::Matrix<double, 6, 1> err;
+          err << obs.u_C - t.u_C, dp;
+          const Eigen::Vector4d e4 = E * err;
+          const Eigen::Matrix4d S = E * pmcal::rod_direction_point_covariance(obs) * E.transpose();
+          line_chi2 += e4.dot(S.ldlt().solve(e4)) / 4;
           uz_ss += std::pow(a / obs.sigma_u, 2);
           pz_ss += std::pow(dp.cwiseAbs().maxCoeff() / obs.sigma_m, 2);
           ++rods;
         }
       }
       const auto rms = [](double ss, int n) { return n > 0 ? std::sqrt(ss / n) : NAN; };
-      std::printf("%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %8.2f %8.1f %6.2f %6.2f %7.0f%%\n",
-                  noise, blur, boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
-                  1e3 * rms(rot_ss, boards), 1e3 * rms(u_ss, rods), 1e3 * rms(p_ss, rods),
-                  rms(uz_ss, rods), rms(pz_ss, rods), 100.0 * rods / std::max(1, rods_total));
+      std::printf(
+          "%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %7.2f %8.2f %8.1f %6.2f %6.2f %7.2f %7.0f%%\n",
+          noise, blur, boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
+          1e3 * rms(rot_ss, boards), board_chi2 / std::max(1, boards), 1e3 * rms(u_ss, rods),
+          1e3 * rms(p_ss, rods), rms(uz_ss, rods), rms(pz_ss, rods), line_chi2 / std::max(1, rods),
+          100.0 * rods / std::max(1, rods_total));
     }
   }
   std::printf("\nrod direction error at noise 1, blur 0.7 (mrad RMS, poses measured)\n");

@@ -180,7 +180,9 @@ std::optional<Matrix6d> covariance(const CsvTable& t, std::size_t row,
                      t.where(row));
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(C);
   const double top = eig.eigenvalues().cwiseAbs().maxCoeff();
-  PMCAL_THROW_UNLESS(C.allFinite() && (C.diagonal().array() > 0).all() &&
+  // (A direction without a moment has a zero moment block.)
+  PMCAL_THROW_UNLESS(C.allFinite() && (C.diagonal().head<3>().array() > 0).all() &&
+                         (C.diagonal().array() >= 0).all() &&
                          eig.eigenvalues().minCoeff() >= -1e-9 * top,
                      InputError,
                      "{}: the covariance (columns cov_*) is not symmetric positive semi-definite "

@@ -35,6 +35,14 @@ constexpr double kMinSpanPx = 20.0;       ///< the inliers of a limb must span t
 constexpr double kEdgeBiasPx = 0.15;
 constexpr double kProfileBiasPx = 0.02;
 constexpr double kStripMarginPx = 5.0;  ///< of background beyond each limb in the profile fit
+/// A limb with another rod or the board nearer than this (px, predicted) is not searched;
+/// nearer than 2 kSearchPx, its search and its strip stop halfway to the neighbour.
+constexpr double kMinClearPx = 1.5;
+/// The range of the measured axis (from the apparent width and the known radius) may
+/// differ from the predicted one by this fraction; more, and the two limbs found are not
+/// this rod's (typically one belongs to a rod beside it in the image).
+constexpr double kMaxRangeError = 0.1;
+constexpr double kParallelCos = 1.0 - 1e-9;  ///< |cos| of the angle between parallel rods
 constexpr int kStationsPerChunk = 12;   ///< stations (48 px) sharing photometric parameters
 constexpr int kMinChunkPixels = 60;
 
@@ -507,6 +515,16 @@ class LegsObserver final : public pmcal::Observer {
     const bool pinhole = c.camera.distortion.size() == 0 || c.camera.distortion.isZero(0.0);
     const Eigen::Matrix3d K_inv = c.camera.K.inverse();
     double sigma_guess = 0.8;  ///< px, blur of the profile fit's start
+    // What each measured rod adds to the overlay, and whether it is brighter than the
+    // background beside it: decided once all rods are measured (below).
+    struct Measured {
+      std::size_t index;  ///< in sample.rods
+      bool brighter;
+      bool beside_only_parallel;
+      std::vector<Eigen::Vector2d> edge_pixels;
+      std::optional<Eigen::Vector2d> axis_from, axis_to;
+    };
+    std::vector<Measured> measured;
 
     for (std::size_t k = 0; k < rods.size(); ++k) {
       const PredictedRod& rod = rods[k];
@@ -533,8 +551,14 @@ class LegsObserver final : public pmcal::Observer {
 
       int in_view = 0, unhidden = 0, total = 0;
       std::vector<char> usable(2 * static_cast<std::size_t>(samples), 0);  // per limb and station
+      // Per limb and station: predicted clear distance (px) to the nearest other rod.
+      std::vector<double> clear_px(2 * static_cast<std::size_t>(samples), 2 * kSearchPx);
       std::vector<Eigen::Vector2d> edges[2];                               // normalised
       std::vector<Eigen::Vector2d> edge_pixels;
+      int brighter_inside = 0;  // edges with the rod side brighter, minus those darker
+      // Whether every rod within reach of the edge search is parallel to this one (the
+      // other rod of a parallelogram): any two of their limb planes then meet along u.
+      bool beside_only_parallel = true;
       for (int j = 0; j < 2; ++j) {
         for (int i = 0; i < samples; ++i) {
           ++total;
@@ -551,17 +575,27 @@ class LegsObserver final : public pmcal::Observer {
               pixel->x() > c.camera.width - 1 - border || pixel->y() > c.camera.height - 1 - border)
             continue;
           ++in_view;
-          // Hidden: another rod or the board within the search window of this ray.
+          // Hidden: another rod within kMinClearPx of this limb's ray, or the board within
+          // the search window. A rod nearer than the window limits the search below.
           const double depth = P.norm();
           const Eigen::Vector3d v = P / depth;
           const double margin = (kSearchPx + 1.0) * depth / f;
-          bool hidden = false;
-          for (std::size_t m = 0; m < rods.size() && !hidden; ++m) {
+          // A parallel rod beside it does not hide it: whichever of their limbs is found, the
+          // direction holds, and a wrong line position shows in the range (below).
+          double clear = 2 * kSearchPx, clear_other = 2 * kSearchPx;  // all rods; non-parallel
+          for (std::size_t m = 0; m < rods.size(); ++m) {
             if (m == k) continue;
             double t_hit = 0.0;
-            hidden = ray_segment_distance(v, rods[m].A, rods[m].u, rods[m].L, t_hit) <
-                     rods[m].r + margin;
+            const double gap = ray_segment_distance(v, rods[m].A, rods[m].u, rods[m].L, t_hit) -
+                               rods[m].r;  // m, from the surface of rod m, at range t_hit
+            const double gap_px = gap * f / std::max(t_hit, kMinDepth);
+            clear = std::min(clear, gap_px);
+            if (std::abs(rods[m].u.dot(rod.u)) < kParallelCos)
+              clear_other = std::min(clear_other, gap_px);
           }
+          if (clear_other < 2 * kSearchPx) beside_only_parallel = false;
+          clear_px[static_cast<std::size_t>(j * samples + i)] = clear;
+          bool hidden = clear_other < kMinClearPx;
           if (!hidden) {
             const Eigen::Vector3d v_T = X_CT.linear().transpose() * v,
                                   o_T = X_CT.inverse().translation();
@@ -584,7 +618,7 @@ class LegsObserver final : public pmcal::Observer {
           const double half_width = (*pixel - *centre).norm();
           const int inward = std::max(
               2, std::min(static_cast<int>(kSearchPx), static_cast<int>(1.6 * half_width)));
-          const int outward = static_cast<int>(kSearchPx);
+          const int outward = static_cast<int>(std::min(kSearchPx, 0.5 * clear_other));
           float profile[64];
           const int count = inward + outward + 1;
           for (int s = 0; s < count; ++s) {
@@ -607,6 +641,7 @@ class LegsObserver final : public pmcal::Observer {
           const double offset = den < 0 ? 0.5 * (gm - gp) / den : 0.0;
           const Eigen::Vector2d edge = *pixel + (best - inward + offset) * normal;
           edges[j].push_back(c.camera.normalised(edge));
+          brighter_inside += profile[best - 1] > profile[best + 1] ? 1 : -1;
           edge_pixels.push_back(edge);
         }
       }
@@ -658,6 +693,10 @@ class LegsObserver final : public pmcal::Observer {
           if (!(width > 0.5)) continue;
           const Eigen::Vector2d across = (e_px[0] - e_px[1]) / width;
           const Eigen::Vector2d along(-across.y(), across.x());
+          // Background beyond each limb, halfway to a rod beside it at most.
+          const double beyond[2] = {
+              std::min(kStripMarginPx, 0.5 * clear_px[static_cast<std::size_t>(i)]),
+              std::min(kStripMarginPx, 0.5 * clear_px[static_cast<std::size_t>(samples + i)])};
           const double half = 0.5 * width + kStripMarginPx, band = 0.5 * spacing_px;
           const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - half - band)));
           const int x1 =
@@ -670,7 +709,10 @@ class LegsObserver final : public pmcal::Observer {
             for (int x = x0; x <= x1; ++x) {
               const Eigen::Vector2d d(x - centre.x(), y - centre.y());
               const double a = along.dot(d);
-              if (a < -band || a >= band || std::abs(across.dot(d)) > half) continue;
+              const double c_across = across.dot(d);  // toward limb 0
+              if (a < -band || a >= band || c_across > 0.5 * width + beyond[0] ||
+                  c_across < -0.5 * width - beyond[1])
+                continue;
               StripPixel px;
               px.x = pinhole ? Eigen::Vector2d(K_inv(0, 0) * x + K_inv(0, 1) * y + K_inv(0, 2),
                                                K_inv(1, 1) * y + K_inv(1, 2))
@@ -801,6 +843,21 @@ class LegsObserver final : public pmcal::Observer {
         report.missing.push_back(what + ": edges disagree with the prediction");
         continue;
       }
+      // The range from the apparent width is wrong when a limb found is a parallel rod's:
+      // the direction is still right (eq. 7 holds for any two planes along u), not the line.
+      const bool line_measured = std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError;
+      if (!line_measured && !beside_only_parallel) {
+        report.missing.push_back(fmt::format(
+            "{}: its apparent width puts it at {:.3g} m, the prediction at {:.3g} m (an edge of "
+            "something beside it?)",
+            what, p.norm(), p0.norm()));
+        continue;
+      }
+      if (!line_measured)
+        report.missing.push_back(fmt::format(
+            "{}: line position (direction measured): its apparent width puts it at {:.3g} m, the "
+            "prediction at {:.3g} m; an edge found is the parallel rod's beside it",
+            what, p.norm(), p0.norm()));
       pmcal::RodObservation obs;
       obs.rod = static_cast<int>(k);
       obs.u_C = u;
@@ -813,21 +870,67 @@ class LegsObserver final : public pmcal::Observer {
       T.bottomLeftCorner<3, 3>() = pmcal::skew(p);
       T.bottomRightCorner<3, 3>() = -pmcal::skew(u);
       obs.covariance = T * cov * T.transpose();
-      sample.rods.push_back(obs);
-
-      if (overlay != nullptr) {
-        for (const auto& e : edge_pixels)
-          cv::circle(*overlay, cv::Point2d(e.x(), e.y()), 1, cv::Scalar(0, 255, 255), -1);
-        // The measured axis between the points nearest the predicted ends.
-        const auto end_px = [&](const Eigen::Vector3d& E) {
-          return c.camera.project(p + (E - p).dot(u) * u);
-        };
-        const auto pa = end_px(rod.A + t0 * rod.u), pb = end_px(rod.A + t1 * rod.u);
-        if (pa && pb)
-          cv::line(*overlay, cv::Point2d(pa->x(), pa->y()), cv::Point2d(pb->x(), pb->y()),
-                   cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+      if (!line_measured) {
+        obs.m_C.reset();
+        obs.covariance->bottomRows<3>().setZero();
+        obs.covariance->rightCols<3>().setZero();
       }
+      // The measured axis between the points nearest the predicted ends, for the overlay.
+      const auto end_px = [&](const Eigen::Vector3d& E) {
+        return c.camera.project(p + (E - p).dot(u) * u);
+      };
+      measured.push_back({sample.rods.size(), brighter_inside > 0, beside_only_parallel,
+                          std::move(edge_pixels),
+                          end_px(rod.A + t0 * rod.u), end_px(rod.A + t1 * rod.u)});
+      sample.rods.push_back(obs);
     }
+    // The rods share one contrast with the background, bright or dark. A rod measured with
+    // the other, where most are not, is the gap between two rods side by side in the image:
+    // its two edges are theirs.
+    int brighter = 0;
+    for (const Measured& m : measured) brighter += m.brighter ? 1 : -1;
+    if (brighter != 0) {
+      std::vector<pmcal::RodObservation> kept(sample.rods.begin(),
+                                              sample.rods.begin() + static_cast<std::ptrdiff_t>(
+                                                  measured.empty() ? sample.rods.size()
+                                                                   : measured.front().index));
+      std::vector<Measured> kept_measured;
+      for (Measured& m : measured) {
+        if (m.brighter == (brighter > 0)) {
+          kept.push_back(sample.rods[m.index]);
+          kept_measured.push_back(std::move(m));
+        } else if (m.beside_only_parallel) {
+          // The gap between this rod and its parallel neighbour: the direction holds.
+          pmcal::RodObservation obs = sample.rods[m.index];
+          if (obs.m_C) {
+            obs.m_C.reset();
+            obs.covariance->bottomRows<3>().setZero();
+            obs.covariance->rightCols<3>().setZero();
+            report.missing.push_back(fmt::format(
+                "rod {}: line position (direction measured): the edges found bound the gap "
+                "between it and the parallel rod beside it",
+                obs.rod));
+          }
+          kept.push_back(obs);
+          kept_measured.push_back(std::move(m));
+        } else {
+          report.missing.push_back(fmt::format(
+              "rod {}: {} than the background, unlike the other rods: the gap between two rods?",
+              sample.rods[m.index].rod, m.brighter ? "brighter" : "darker"));
+        }
+      }
+      sample.rods = std::move(kept);
+      measured = std::move(kept_measured);
+    }
+    if (overlay != nullptr)
+      for (const Measured& m : measured) {
+        for (const auto& e : m.edge_pixels)
+          cv::circle(*overlay, cv::Point2d(e.x(), e.y()), 1, cv::Scalar(0, 255, 255), -1);
+        if (m.axis_from && m.axis_to)
+          cv::line(*overlay, cv::Point2d(m.axis_from->x(), m.axis_from->y()),
+                   cv::Point2d(m.axis_to->x(), m.axis_to->y()), cv::Scalar(255, 255, 0), 1,
+                   cv::LINE_AA);
+      }
     return report;
   }
 };

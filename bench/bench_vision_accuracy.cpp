@@ -12,7 +12,9 @@
 // error (RMS over rods and poses, mrad), rod line position error (RMS, mm), the same
 // two errors in units of the observer's reported sigma_u and sigma_m (RMS; the
 // position's largest component), the rod line error's chi-square over its 4 degrees of
-// freedom under the full covariance (mean), and the fraction of rods measured; then
+// freedom under the full covariance (mean), the fraction of rods measured as lines, and
+// the rods measured as directions only (beside a parallel rod) with their chi-square over
+// 2 degrees of freedom; then
 // the rod direction error per rod and per leg at noise 1 and blur 0.7 px.
 #include <cmath>
 #include <cstdio>
@@ -50,9 +52,9 @@ int main(int argc, char** argv) {
   context.board = scene.board;
   context.setup = scene.setup;
 
-  std::printf("%-6s %-6s %8s %8s %8s %8s %7s %8s %8s %6s %6s %7s %8s\n", "noise", "blur",
+  std::printf("%-6s %-6s %8s %8s %8s %8s %7s %8s %8s %6s %6s %7s %8s %4s %6s\n", "noise", "blur",
               "boards", "corner", "pos_mm", "rot_mrad", "b_chi2", "u_mrad", "p_mm", "u/sd", "p/sd",
-              "l_chi2", "rods");
+              "l_chi2", "lines", "dirs", "d_chi2");
   // Per rod, at noise 1 grey level and blur 0.7 px: direction error RMS (mrad) and count.
   std::vector<double> rod_ss(8, 0.0);
   std::vector<int> rod_n(8, 0);
@@ -61,7 +63,8 @@ int main(int argc, char** argv) {
       std::mt19937_64 rng(7);
       std::uniform_real_distribution<double> uni(-1.0, 1.0);
       double corner_ss = 0, pos_ss = 0, rot_ss = 0, u_ss = 0, p_ss = 0, uz_ss = 0, pz_ss = 0;
-      double board_chi2 = 0, line_chi2 = 0;
+      double board_chi2 = 0, line_chi2 = 0, direction_chi2 = 0;
+      int directions = 0;
       int corners = 0, boards = 0, rods = 0, rods_total = 0;
       for (int k = 0; k < poses; ++k) {
         Eigen::VectorXd X(4);
@@ -100,6 +103,17 @@ int main(int argc, char** argv) {
             rod_ss[static_cast<std::size_t>(obs.rod)] += a * a;
             ++rod_n[static_cast<std::size_t>(obs.rod)];
           }
+          if (!obs.m_C) {  // a direction only (beside its parallel twin): chi-square on 2
+            const Eigen::Vector3d e1 = t.u_C.unitOrthogonal(), e2 = t.u_C.cross(e1);
+            Eigen::Matrix<double, 2, 3> E;
+            E << e1.transpose(), e2.transpose();
+            const Eigen::Vector2d e2d = E * (obs.u_C - t.u_C);
+            const Eigen::Matrix2d S =
+                E * pmcal::rod_direction_point_covariance(obs).topLeftCorner<3, 3>() * E.transpose();
+            direction_chi2 += e2d.dot(S.ldlt().solve(e2d)) / 2;
+            ++directions;
+            continue;
+          }
           const Eigen::Vector3d dp = obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C);
           p_ss += dp.squaredNorm();
           // Across the true line: (du.e1, du.e2, dp.e1, dp.e2).
@@ -121,11 +135,12 @@ int main(int argc, char** argv) {
       }
       const auto rms = [](double ss, int n) { return n > 0 ? std::sqrt(ss / n) : NAN; };
       std::printf(
-          "%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %7.2f %8.2f %8.1f %6.2f %6.2f %7.2f %7.0f%%\n",
+          "%-6.1f %-6.1f %5d/%-2d %8.3f %8.3f %8.3f %7.2f %8.2f %8.1f %6.2f %6.2f %7.2f %7.0f%% %4d %6.2f\n",
           noise, blur, boards, poses, rms(corner_ss, corners), 1e3 * rms(pos_ss, boards),
           1e3 * rms(rot_ss, boards), board_chi2 / std::max(1, boards), 1e3 * rms(u_ss, rods),
           1e3 * rms(p_ss, rods), rms(uz_ss, rods), rms(pz_ss, rods), line_chi2 / std::max(1, rods),
-          100.0 * rods / std::max(1, rods_total));
+          100.0 * rods / std::max(1, rods_total), directions,
+          direction_chi2 / std::max(1, directions));
     }
   }
   std::printf("\nrod direction error at noise 1, blur 0.7 (mrad RMS, poses measured)\n");

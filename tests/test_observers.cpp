@@ -136,6 +136,60 @@ TEST_CASE("rod lines within their reported standard deviations") {
   }
 }
 
+TEST_CASE("rods side by side in the image: no line made of a neighbour's edges") {
+  // The default experiment's scene: there the two rods of legs 1 and 2 lie 0 to 4 px apart.
+  // Each line must agree with the renderer's truth under its full covariance; beside its
+  // parallel twin a rod may give its direction only, never a line through the gap.
+  const auto legs = load_observer(loader(), "legs");
+  const SceneFile file = default_scene("i4");
+  int lines = 0, directions = 0;
+  for (const Eigen::VectorXd& X : {pose(0.75, 0.0, -0.6, 0.0), pose(0.7, 0.05, -0.62, 0.03),
+                                   pose(0.8, -0.05, -0.58, -0.03)}) {
+    // Rendered with the experiment's true geometry, predicted with the nominal one.
+    ParameterSet truth = kModel.nominal();
+    for (const auto& [name, value] : {std::pair{"L", 0.9949}, std::pair{"D", 0.0703},
+                                      std::pair{"q02", 1.3886}, std::pair{"q04", 1.3890}})
+      truth.set(name, value);
+    Scene s = scene_at(X);
+    s.xi = truth.values();
+    s.q = kModel.ikm(s.xi, X);
+    s.board = parse_board_spec("charuco:8x6:0.05:0.037");
+    s.setup.X_ET = centred_board_pose(s.board, file.X_BC);
+    const Rendering r = render(s, noisy(1.0, 5));
+    Sample sample = sample_of(s);
+    ObserverContext c = context_of(s, true);
+    c.xi = kModel.nominal().values();
+    const ObserverReport report = legs->observe(c, r.image, sample, nullptr);
+    INFO(fmt::format("{}", fmt::join(report.missing, "; ")));
+    for (const RodObservation& obs : sample.rods) {
+      const RodTruth& t = r.rods.at(static_cast<std::size_t>(obs.rod));
+      REQUIRE(obs.covariance);
+      // Errors across the true line: (du.e1, du.e2, dp.e1, dp.e2), p the point nearest C.
+      const Eigen::Vector3d e1 = t.u_C.unitOrthogonal(), e2 = t.u_C.cross(e1);
+      Eigen::Matrix<double, 4, 6> E = Eigen::Matrix<double, 4, 6>::Zero();
+      E.block<1, 3>(0, 0) = e1.transpose();
+      E.block<1, 3>(1, 0) = e2.transpose();
+      E.block<1, 3>(2, 3) = e1.transpose();
+      E.block<1, 3>(3, 3) = e2.transpose();
+      Eigen::Matrix<double, 6, 1> error;
+      error << obs.u_C - t.u_C,
+          obs.m_C ? Eigen::Vector3d(obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C))
+                  : Eigen::Vector3d::Zero();
+      const Eigen::Index n = obs.m_C ? 4 : 2;
+      const Eigen::VectorXd e = (E * error).head(n);
+      const Eigen::MatrixXd S =
+          (E * rod_direction_point_covariance(obs) * E.transpose()).topLeftCorner(n, n);
+      const double chi2 = e.dot(S.ldlt().solve(e));
+      INFO("rod " << obs.rod << (obs.m_C ? " line" : " direction") << ": chi-square " << chi2);
+      // 4 (2) degrees of freedom: 40 (30) is far beyond noise, far below a neighbour's edge.
+      CHECK(chi2 < (obs.m_C ? 40.0 : 30.0));
+      (obs.m_C ? lines : directions) += 1;
+    }
+  }
+  CHECK(lines >= 9);
+  CHECK(directions >= 1);
+}
+
 TEST_CASE("an image without a board, or black, is reported, not measured") {
   const auto board = load_observer(loader(), "board");
   const auto legs = load_observer(loader(), "legs");

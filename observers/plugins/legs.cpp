@@ -34,6 +34,8 @@ constexpr double kMinSpanPx = 20.0;       ///< the inliers of a limb must span t
 /// limb of the profile fit (measured: 0.01-0.02 px at blur <= 0.7 px, docs/observers.md).
 constexpr double kEdgeBiasPx = 0.15;
 constexpr double kProfileBiasPx = 0.02;
+/// Bias (px) of the two limbs moving apart together, on top: the range's (bench_vision_accuracy).
+constexpr double kWidthBiasPx = 0.04;
 constexpr double kStripMarginPx = 5.0;  ///< of background beyond each limb in the profile fit
 /// A limb with another rod or the board nearer than this (px, predicted) is not searched;
 /// nearer than 2 kSearchPx, its search and its strip stop halfway to the neighbour.
@@ -469,6 +471,18 @@ double ray_segment_distance(const Eigen::Vector3d& v, const Eigen::Vector3d& A,
   return (q - t_hit * v).norm();
 }
 
+/// Keeps only the direction of a rod whose edges are partly its parallel neighbour's. The
+/// two limbs then belong to different cylinders, which the limb model does not know:
+/// measured, their direction errors are twice the sd of a rod's own (chi-square 5 to 11 on
+/// 2 degrees of freedom, test_observers), so the variance is taken 4 times larger.
+void direction_only(pmcal::RodObservation& obs) {
+  obs.m_C.reset();
+  obs.covariance->bottomRows<3>().setZero();
+  obs.covariance->rightCols<3>().setZero();
+  *obs.covariance *= 4.0;
+  obs.sigma_u *= 2.0;
+}
+
 struct PredictedRod {
   Eigen::Vector3d A, B, u;
   double L = 0.0, r = 0.0;
@@ -829,6 +843,14 @@ class LegsObserver final : public pmcal::Observer {
         J.block<3, 1>(0, i) = (up - um) / (2 * step);
         J.block<3, 1>(3, i) = (pp - pm) / (2 * step);
       }
+      // The apparent width, hence the range, has a bias of its own: the two limbs move
+      // apart together when the blur or the shading is not the model's. Of the two
+      // offset modes (o1 + o2, o1 - o2) the width is the one that moves p along itself.
+      Eigen::Vector4d width_mode(1, 0, 1, 0), shift_mode(1, 0, -1, 0);
+      if (std::abs(p.normalized().dot(J.bottomRows<3>() * shift_mode)) >
+          std::abs(p.normalized().dot(J.bottomRows<3>() * width_mode)))
+        std::swap(width_mode, shift_mode);
+      cov_lines += std::pow(kWidthBiasPx / f, 2) * width_mode * width_mode.transpose();
       const Eigen::Matrix<double, 6, 6> cov = J * cov_lines * J.transpose();
       const double var_u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov.topLeftCorner<3, 3>())
                                .eigenvalues()(2);
@@ -870,11 +892,7 @@ class LegsObserver final : public pmcal::Observer {
       T.bottomLeftCorner<3, 3>() = pmcal::skew(p);
       T.bottomRightCorner<3, 3>() = -pmcal::skew(u);
       obs.covariance = T * cov * T.transpose();
-      if (!line_measured) {
-        obs.m_C.reset();
-        obs.covariance->bottomRows<3>().setZero();
-        obs.covariance->rightCols<3>().setZero();
-      }
+      if (!line_measured) direction_only(obs);
       // The measured axis between the points nearest the predicted ends, for the overlay.
       const auto end_px = [&](const Eigen::Vector3d& E) {
         return c.camera.project(p + (E - p).dot(u) * u);
@@ -903,9 +921,7 @@ class LegsObserver final : public pmcal::Observer {
           // The gap between this rod and its parallel neighbour: the direction holds.
           pmcal::RodObservation obs = sample.rods[m.index];
           if (obs.m_C) {
-            obs.m_C.reset();
-            obs.covariance->bottomRows<3>().setZero();
-            obs.covariance->rightCols<3>().setZero();
+            direction_only(obs);
             report.missing.push_back(fmt::format(
                 "rod {}: line position (direction measured): the edges found bound the gap "
                 "between it and the parallel rod beside it",

@@ -17,3 +17,8 @@ foreach(target bench_vision bench_vision_accuracy)
   add_dependencies(${target} pmcal_observer_board pmcal_observer_legs)
 endforeach()
 target_link_libraries(bench_vision PRIVATE benchmark::benchmark)
+
+# Camera calibration on rendered board views, run by hand: intrinsics errors against
+# their reported standard deviations.
+add_executable(bench_camera_accuracy bench_camera_accuracy.cpp)
+target_link_libraries(bench_camera_accuracy PRIVATE pmcal::vision)

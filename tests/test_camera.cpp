@@ -1,5 +1,6 @@
 // The camera model against OpenCV, its intrinsics file, board specs and images, board
-// detection in exactly rendered views, and `pmcal camera calibrate` on such views.
+// detection in exactly rendered views and in the renderer's (render_board), and
+// `pmcal camera calibrate` on the renderer's views.
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -401,6 +402,69 @@ TEST_CASE("images without a board give nothing, other image types an error") {
   }
 }
 
+namespace {
+
+/// A 1024 x 768 rendered view of `spec` (chessboard:9x6:0.01) with squares of `square_px`
+/// at the image centre, tilted a little; noise 1 grey level, blur 0.7 px.
+Rendering small_board_view(const BoardSpec& spec, double square_px, bool draw_board = true) {
+  const CameraModel camera = paper_camera();
+  const double z = spec.square * camera.K(0, 0) / square_px;
+  RenderOptions options;
+  options.supersampling = 3;
+  options.blur_sigma_px = 0.7;
+  options.noise_sd = 1.0;
+  options.seed = 5;
+  options.draw_board = draw_board;
+  return render_board(camera, spec, board_pose(spec, z, 0.2, -0.15, 0.2, {0.02 * z, 0.01 * z}),
+                      options);
+}
+
+}  // namespace
+
+// detect_chessboard searches a copy at most 512 px wide first, then the full image when
+// cv::checkChessboard sees a board there. In a 1024 x 768 frame, squares of 8 px are 4 px
+// in the copy: too small for it.
+TEST_CASE(
+    "the chessboard search: a 1024 x 768 frame without a board is rejected, one with "
+    "12 px squares found") {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:0.01");
+  const cv::Size pattern(spec.cols, spec.rows);
+  // The renderer's background alone, and the board seen from behind (a plain plate).
+  CHECK_FALSE(detect_board(small_board_view(spec, 12.0, false).image, spec, kBudget));
+  const CameraModel camera = paper_camera();
+  const Eigen::Isometry3d X_back = board_pose(spec, 0.6, 0.0, M_PI, 0.0);
+  CHECK_FALSE(detect_board(render_board(camera, spec, X_back, {}).image, spec, kBudget));
+  const Rendering r = small_board_view(spec, 12.0);
+  const auto det = detect_board(r.image, spec, kBudget);
+  REQUIRE(det);
+  REQUIRE(det->ids.size() == spec.corners().size());
+  CHECK(rms_error(*det, r.corner_pixels) < 0.1);
+  // The premise of the test below: at 8 px OpenCV finds the board in the full image only.
+  const Rendering tiny = small_board_view(spec, 8.0);
+  cv::Mat copy;
+  cv::resize(tiny.image, copy, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  std::vector<cv::Point2f> found;
+  CHECK_FALSE(cv::findChessboardCornersSB(copy, pattern, found, cv::CALIB_CB_NORMALIZE_IMAGE));
+  CHECK(cv::findChessboardCornersSB(tiny.image, pattern, found, cv::CALIB_CB_NORMALIZE_IMAGE));
+}
+
+// Known to fail (hence [!shouldfail]; drop the tag once it passes): cv::checkChessboard,
+// the gate of the full-resolution search, sees no board below ~13 px squares, and above
+// 10 px the copy already finds it, so boards of 6 to 9 px squares are lost although
+// cv::findChessboardCornersSB finds them in the full image.
+TEST_CASE("the chessboard search finds at full resolution squares too small for its copy",
+          "[!shouldfail]") {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:0.01");
+  for (const double square_px : {8.0, 9.0}) {
+    const Rendering r = small_board_view(spec, square_px);
+    const auto det = detect_board(r.image, spec, kBudget);
+    INFO("squares of " << square_px << " px");
+    REQUIRE(det);
+    REQUIRE(det->ids.size() == spec.corners().size());
+    CHECK(rms_error(*det, r.corner_pixels) < 0.1);
+  }
+}
+
 TEST_CASE("pmcal camera calibrate recovers the intrinsics of distorted views within their sd") {
   const fs::path dir = testing::scratch_dir("camera_cli");
   CameraModel truth = test_camera({-0.25, 0.08, 0.0008, -0.0005, 0.0});
@@ -410,11 +474,18 @@ TEST_CASE("pmcal camera calibrate recovers the intrinsics of distorted views wit
       {0.5, -0.45, 0.1, -0.1, -0.04, 0.02}, {0.55, 0.0, 0.5, 0.3, 0.0, 0.05},
       {0.5, 0.1, -0.5, -0.3, 0.03, -0.04},  {0.45, 0.3, 0.3, 1.4, 0.08, 0.06},
       {0.6, -0.3, -0.3, 3.0, -0.08, -0.05}, {0.5, 0.25, -0.3, -1.6, 0.08, -0.06}};
+  // Views through the renderer, as a camera takes them: anti-aliased, blurred, noisy.
+  RenderOptions options;
+  options.supersampling = 2;
+  options.blur_sigma_px = 0.7;
+  options.noise_sd = 1.0;
   std::string images;
   for (size_t k = 0; k < poses.size(); ++k) {
     const auto& p = poses[k];
+    options.seed = 10 + k;
     const cv::Mat view =
-        render_view(truth, spec, board_pose(spec, p[0], p[1], p[2], p[3], {p[4], p[5]}), 2);
+        render_board(truth, spec, board_pose(spec, p[0], p[1], p[2], p[3], {p[4], p[5]}), options)
+            .image;
     const fs::path file = dir / fmt::format("view{}.png", k);
     REQUIRE(cv::imwrite(file.string(), view));
     images += " '" + file.string() + "'";

@@ -242,6 +242,60 @@ TEST_CASE("render: board corners found by OpenCV are at the true corner pixels")
     }
 }
 
+TEST_CASE("render_board: a board alone, found at the exact projection of its corners") {
+  CameraModel camera = paper_camera();
+  camera.distortion = Eigen::Vector4d(-0.25, 0.08, 0.001, -0.001);
+  const BoardSpec board = parse_board_spec("chessboard:9x6:0.03");
+  cv::Mat K(3, 3, CV_64F), D(1, 4, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
+  for (int i = 0; i < 4; ++i) D.at<double>(i) = camera.distortion[i];
+  // Tilted 35 degrees and off-axis, where the lens moves the corners by several pixels.
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.0, 0.0, 0.5), Eigen::Vector3d(0.1, -0.08, 0.55)}) {
+    Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+    X_CT.linear() = (Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 1, 0).normalized()) *
+                     Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))
+                        .toRotationMatrix();
+    X_CT.translation() = p - X_CT.linear() * Eigen::Vector3d(0.12, 0.075, 0.0);  // board centre
+    const Rendering r = render_board(camera, board, X_CT, clean(2));
+    REQUIRE(r.image.size() == cv::Size(camera.width, camera.height));
+    CHECK(r.rods.empty());
+    CHECK(r.X_CT.isApprox(X_CT));
+    // The truth against OpenCV's projection.
+    std::vector<cv::Point3d> object;
+    for (const Eigen::Vector3d& p_T : board.corners()) object.emplace_back(p_T.x(), p_T.y(), 0.0);
+    const Eigen::AngleAxisd aa(X_CT.linear());
+    const Eigen::Vector3d rvec = aa.angle() * aa.axis(), tvec = X_CT.translation();
+    std::vector<cv::Point2d> expected;
+    cv::projectPoints(object, cv::Vec3d(rvec.x(), rvec.y(), rvec.z()),
+                      cv::Vec3d(tvec.x(), tvec.y(), tvec.z()), K, D, expected);
+    REQUIRE(r.corner_pixels.size() == expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      CHECK((r.corner_pixels[i] - Eigen::Vector2d(expected[i].x, expected[i].y)).norm() < 1e-9);
+    const Eigen::Vector3d pinhole = camera.K * (X_CT * board.corners()[0]);
+    CHECK((pinhole.hnormalized() - r.corner_pixels[0]).norm() > 2.0);  // the lens matters
+    // The image against the truth.
+    const auto det = detect_board(r.image, board, 30.0);
+    REQUIRE(det);
+    REQUIRE(det->ids.size() == expected.size());
+    double sum = 0.0;
+    for (std::size_t i = 0; i < det->ids.size(); ++i)
+      sum +=
+          (det->pixels[i] - r.corner_pixels[static_cast<std::size_t>(det->ids[i])]).squaredNorm();
+    const double rms = std::sqrt(sum / det->ids.size());
+    WARN("render_board: detected corners RMS " << rms << " px from the truth");
+    CHECK(rms < 0.1);
+  }
+  // Seen from behind: a plain plate, no corners to find.
+  Eigen::Isometry3d X_back = Eigen::Isometry3d::Identity();
+  X_back.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X_back.translation() = Eigen::Vector3d(0.12, -0.075, 0.5);
+  CHECK_FALSE(detect_board(render_board(camera, board, X_back, clean(2)).image, board, 30.0));
+  RenderOptions bad = clean(0);
+  CHECK_THROWS_AS(render_board(camera, board, X_back, bad), InputError);
+}
+
 TEST_CASE("render: the same seed gives the same image, and noise has the requested deviation") {
   const Scene scene = i4_scene(kCentre);
   RenderOptions noisy = clean(1);

@@ -220,7 +220,9 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
   cv::meanStdDev(grey, mean, sd);
   if (sd[0] < 5.0) return std::nullopt;
   // Search a copy at most 512 px wide first: the detector's cost grows with the image
-  // size, and it finds squares down to ~5 px in it. cv::findChessboardCorners is not used: on
+  // size. In a 1024 x 768 frame it finds squares of 10 to 13 px and more (of the frame) this
+  // way; smaller ones are lost, as checkChessboard's gate below rarely opens for them
+  // (tests/test_camera.cpp, "[!shouldfail]"). cv::findChessboardCorners is not used: on
   // some textures it takes seconds to minutes to find nothing (opencv#23558), and
   // cv::checkChessboard, its pre-check, misses clean boards of 10 px squares.
   const double scale = std::min(1.0, 512.0 / std::max(grey.cols, grey.rows));

@@ -208,11 +208,7 @@ Eigen::Vector3d ray(const CameraModel& camera, double x, double y) {
   return {n.x(), n.y(), 1.0};
 }
 
-}  // namespace
-
-Rendering render(const Scene& scene, const RenderOptions& options) {
-  PMCAL_THROW_UNLESS(scene.model != nullptr, InputError, "render: no mechanism model");
-  const CameraModel& camera = scene.camera;
+void check(const CameraModel& camera, const RenderOptions& options) {
   PMCAL_THROW_UNLESS(camera.width > 0 && camera.height > 0, InputError,
                      "render: camera image size {} x {} is not positive", camera.width,
                      camera.height);
@@ -224,38 +220,22 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
                      "render: noise_sd {} is not >= 0", options.noise_sd);
   PMCAL_THROW_UNLESS(options.background >= 0 && options.background <= 255, InputError,
                      "render: background {} is not in [0, 255]", options.background);
+}
 
-  const Eigen::VectorXd X = scene.model->dkm(scene.xi, scene.q);  // WorkspaceError outside
-  const std::vector<Rod> rods = scene.model->legs(scene.xi, X);
-  const Eigen::Isometry3d& X_CB = scene.setup.X_CB;
-
-  Rendering out;
-  out.X_CT = X_CB * scene.model->end_effector(scene.xi, X) * scene.setup.X_ET;
-
-  // Ground truth: board corners and rod lines.
+/// Ground truth of the board: the pixel of each corner at out.X_CT (NaN behind the camera).
+void board_truth(const CameraModel& camera, const BoardSpec& board, Rendering& out) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const Eigen::Vector3d& p_T : scene.board.corners()) {
+  for (const Eigen::Vector3d& p_T : board.corners()) {
     const Eigen::Vector3d p_C = out.X_CT * p_T;
     const std::optional<Eigen::Vector2d> px = camera.project(p_C);
     out.corner_pixels.push_back(px ? *px : Eigen::Vector2d(nan, nan));
   }
-  std::vector<Cylinder> cylinders;
-  for (std::size_t k = 0; k < rods.size(); ++k) {
-    RodTruth t;
-    t.rod = static_cast<int>(k);
-    t.A_C = X_CB * rods[k].A;
-    t.B_C = X_CB * rods[k].B;
-    t.radius = rods[k].radius;
-    const double L = (t.B_C - t.A_C).norm();
-    PMCAL_THROW_UNLESS(L > 0.0 && t.radius > 0.0, InputError,
-                       "render: rod {} has length {} m and radius {} m", k, L, t.radius);
-    t.u_C = (t.B_C - t.A_C) / L;
-    t.m_C = t.A_C.cross(t.u_C);
-    limb_planes(t.A_C, t.u_C, L, t.radius, t.h1_C, t.h2_C);
-    out.rods.push_back(t);
-    cylinders.push_back({t.A_C, t.u_C, L, t.radius});
-  }
+}
 
+/// The image of the cylinders (out.rods in the same order) and the board at out.X_CT over
+/// the background, then optics and sensor; also sets out.rods' visible fractions.
+void draw(const CameraModel& camera, const BoardSpec& board, const std::vector<Cylinder>& cylinders,
+          const RenderOptions& options, Rendering& out) {
   // The board, when drawn.
   std::optional<Plate> plate;
   cv::Mat texture;
@@ -264,8 +244,8 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
     Plate p;
     p.R = out.X_CT.linear();
     p.t = out.X_CT.translation();
-    p.lo = scene.board.top_left_T();
-    p.hi = p.lo + scene.board.size();
+    p.lo = board.top_left_T();
+    p.hi = p.lo + board.size();
     p.facing = p.R.col(2).dot(p.t) > 0.0;  // C is on the -z_T side
     plate = p;
   }
@@ -319,16 +299,15 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
     }
     plate_footprint = std::move(fp);
     if (plate->facing) {
-      const double square = scene.board.square;
-      const double longest = scene.board.size().maxCoeff();
+      const double square = board.square;
+      const double longest = board.size().maxCoeff();
       double ppm = f * options.supersampling / std::max(z_min, 0.05);
       ppm = std::clamp(ppm, 500.0, 4096.0 / longest);
       ppm = std::max(1.0, std::ceil(square * ppm)) / square;  // whole texels per square
       texture_ppm = ppm;
-      texture = board_image(scene.board, ppm);
+      texture = board_image(board, ppm);
       PMCAL_THROW_UNLESS(texture.type() == CV_8UC1 && !texture.empty(), InputError,
-                         "render: board image of '{}' is not an 8-bit grey image",
-                         scene.board.text());
+                         "render: board image of '{}' is not an 8-bit grey image", board.text());
     }
   }
 
@@ -418,6 +397,47 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
     image += noise;
   }
   image.convertTo(out.image, CV_8UC1);  // rounds and saturates to [0, 255]
+}
+
+}  // namespace
+
+Rendering render(const Scene& scene, const RenderOptions& options) {
+  PMCAL_THROW_UNLESS(scene.model != nullptr, InputError, "render: no mechanism model");
+  check(scene.camera, options);
+  const Eigen::VectorXd X = scene.model->dkm(scene.xi, scene.q);  // WorkspaceError outside
+  const std::vector<Rod> rods = scene.model->legs(scene.xi, X);
+  const Eigen::Isometry3d& X_CB = scene.setup.X_CB;
+
+  Rendering out;
+  out.X_CT = X_CB * scene.model->end_effector(scene.xi, X) * scene.setup.X_ET;
+  board_truth(scene.camera, scene.board, out);
+  std::vector<Cylinder> cylinders;
+  for (std::size_t k = 0; k < rods.size(); ++k) {
+    RodTruth t;
+    t.rod = static_cast<int>(k);
+    t.A_C = X_CB * rods[k].A;
+    t.B_C = X_CB * rods[k].B;
+    t.radius = rods[k].radius;
+    const double L = (t.B_C - t.A_C).norm();
+    PMCAL_THROW_UNLESS(L > 0.0 && t.radius > 0.0, InputError,
+                       "render: rod {} has length {} m and radius {} m", k, L, t.radius);
+    t.u_C = (t.B_C - t.A_C) / L;
+    t.m_C = t.A_C.cross(t.u_C);
+    limb_planes(t.A_C, t.u_C, L, t.radius, t.h1_C, t.h2_C);
+    out.rods.push_back(t);
+    cylinders.push_back({t.A_C, t.u_C, L, t.radius});
+  }
+  draw(scene.camera, scene.board, cylinders, options, out);
+  return out;
+}
+
+Rendering render_board(const CameraModel& camera, const BoardSpec& board,
+                       const Eigen::Isometry3d& X_CT, const RenderOptions& options) {
+  check(camera, options);
+  Rendering out;
+  out.X_CT = X_CT;
+  board_truth(camera, board, out);
+  draw(camera, board, {}, options, out);
   return out;
 }
 

@@ -1,5 +1,6 @@
 // A synthetic camera: renders what a camera sees of a mechanism (its rods as shaded
-// cylinders and the calibration board on the end-effector), with ground truth.
+// cylinders and the calibration board on the end-effector), or of a board alone, with
+// ground truth.
 #pragma once
 
 #include <cstdint>
@@ -55,5 +56,10 @@ struct Rendering {
 
 /// Renders the scene. The end-effector pose is DKM(xi, q); WorkspaceError if q is outside.
 Rendering render(const Scene& scene, const RenderOptions& options = {});
+
+/// Renders the board alone at X_CT over the background (no mechanism, no rods), as a
+/// camera calibration view: the same drawing, lens, blur and noise as render().
+Rendering render_board(const CameraModel& camera, const BoardSpec& board,
+                       const Eigen::Isometry3d& X_CT, const RenderOptions& options = {});
 
 }  // namespace pmcal

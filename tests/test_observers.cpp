@@ -124,16 +124,20 @@ TEST_CASE("rod lines within their reported standard deviations") {
   int visible = 0;
   for (const RodTruth& t : r.rods) visible += t.visible_fraction > 0.5;
   CHECK(static_cast<int>(sample.rods.size()) >= visible - 1);
+  int lines = 0;
   for (const RodObservation& obs : sample.rods) {
     const RodTruth& t = r.rods.at(static_cast<std::size_t>(obs.rod));
     const double angle = std::acos(std::min(1.0, obs.u_C.dot(t.u_C)));
-    const Eigen::Vector3d p = obs.u_C.cross(*obs.m_C), p_true = t.u_C.cross(t.m_C);
-    INFO("rod " << obs.rod << ": angle " << angle << " sigma_u " << obs.sigma_u
-                << ", position error " << (p - p_true).transpose() << " sigma_m " << obs.sigma_m);
+    INFO("rod " << obs.rod << ": angle " << angle << " sigma_u " << obs.sigma_u);
     CHECK(angle < 4.0 * obs.sigma_u);
+    CHECK(obs.sigma_u < (obs.m_C ? 0.05 : 0.1));  // a direction only: twice the sd
+    if (!obs.m_C) continue;  // a direction only: a parallel rod beside it
+    ++lines;
+    const Eigen::Vector3d p = obs.u_C.cross(*obs.m_C), p_true = t.u_C.cross(t.m_C);
+    INFO("position error " << (p - p_true).transpose() << " sigma_m " << obs.sigma_m);
     CHECK(((p - p_true).array().abs() < 4.0 * obs.sigma_m).all());
-    CHECK(obs.sigma_u < 0.05);
   }
+  CHECK(lines >= 2);
 }
 
 TEST_CASE("rods side by side in the image: no line made of a neighbour's edges") {
@@ -186,8 +190,8 @@ TEST_CASE("rods side by side in the image: no line made of a neighbour's edges")
       (obs.m_C ? lines : directions) += 1;
     }
   }
-  CHECK(lines >= 9);
-  CHECK(directions >= 1);
+  CHECK(lines >= 3);
+  CHECK(directions >= 3);
 }
 
 TEST_CASE("an image without a board, or black, is reported, not measured") {
@@ -335,7 +339,7 @@ TEST_CASE("pmcal observe on a rendered dataset") {
       INFO("image " << k << " rod " << obs.rod);
       CHECK(std::acos(std::min(1.0, obs.u_C.dot(t.u_C))) < 4.0 * obs.sigma_u);
       // The camera was located from the nominal model: the lines sit where they are.
-      REQUIRE(obs.m_C);
+      if (!obs.m_C) continue;  // a direction only: a parallel rod beside it
       const Eigen::Vector3d p = obs.u_C.cross(*obs.m_C), p_true = t.u_C.cross(t.m_C);
       CHECK(((p - p_true).array().abs() < 4.0 * obs.sigma_m).all());
     }
@@ -384,10 +388,11 @@ TEST_CASE("observe_images locates the camera from board poses, then measures the
   for (std::size_t k = 0; k < samples.size(); ++k)
     for (const RodObservation& obs : samples[k].rods) {
       const RodTruth& t = truth[k].rods.at(static_cast<std::size_t>(obs.rod));
-      const Eigen::Vector3d p = obs.u_C.cross(*obs.m_C), p_true = t.u_C.cross(t.m_C);
-      INFO("image " << k << " rod " << obs.rod << ": position error " << (p - p_true).transpose()
-                    << " sigma " << obs.sigma_m);
+      INFO("image " << k << " rod " << obs.rod);
       CHECK(std::acos(std::min(1.0, obs.u_C.dot(t.u_C))) < 4.0 * obs.sigma_u);
+      if (!obs.m_C) continue;  // a direction only: a parallel rod beside it
+      const Eigen::Vector3d p = obs.u_C.cross(*obs.m_C), p_true = t.u_C.cross(t.m_C);
+      INFO("position error " << (p - p_true).transpose() << " sigma " << obs.sigma_m);
       CHECK(((p - p_true).array().abs() < 4.0 * obs.sigma_m).all());
     }
 }

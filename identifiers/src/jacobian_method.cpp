@@ -108,26 +108,44 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
   const std::vector<Rod> rods = model.legs(xi_nominal, (box.lower + box.upper) / 2);
   std::vector<MeasuredJacobian> out;
   for (const Sample* s : samples) {
-    // Average the rods of each leg, in the base frame; the variance shrinks with their number.
+    // The rods of each leg, in the base frame, combined by their direction covariances
+    // (a rod is better known across the image than in depth).
+    std::vector<std::vector<const RodObservation*>> of_leg(n);
     std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
-    std::vector<double> inverse_variance(n, 0.0);
     for (const RodObservation& r : s->rods) {
       PMCAL_THROW_UNLESS(r.rod >= 0 && r.rod < static_cast<int>(rods.size()), InputError,
                          "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s->image,
                          r.rod, model.name(), rods.size());
       const int leg = rods[r.rod].leg;
+      of_leg[leg].push_back(&r);
       sum[leg] += axes.R_CB.transpose() * r.u_C;
-      inverse_variance[leg] += 1.0 / (r.sigma_u * r.sigma_u);
     }
     bool complete = true;
-    for (int i = 0; i < n; ++i) complete = complete && inverse_variance[i] > 0;
+    for (int i = 0; i < n; ++i) complete = complete && !of_leg[i].empty();
     if (!complete) continue;  // a leg was not seen: no Jacobian from this image
     std::vector<Eigen::Vector3d> u(n);
     Eigen::MatrixXd cov_u = Eigen::MatrixXd::Zero(3 * n, 3 * n);
     for (int i = 0; i < n; ++i) {
-      u[i] = sum[i].normalized();
-      cov_u.block<3, 3>(3 * i, 3 * i) =
-          (Eigen::Matrix3d::Identity() - u[i] * u[i].transpose()) / inverse_variance[i];
+      // In the plane across the mean direction: information-weighted mean of the rods.
+      const Eigen::Vector3d mean = sum[i].normalized();
+      const Eigen::Vector3d e1 = mean.unitOrthogonal(), e2 = mean.cross(e1);
+      Eigen::Matrix<double, 2, 3> E;
+      E << e1.transpose(), e2.transpose();
+      Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
+      for (const RodObservation* r : of_leg[i]) {
+        const Eigen::Matrix3d cov_C = rod_direction_point_covariance(*r).topLeftCorner<3, 3>();
+        const Eigen::Matrix2d C = E * axes.R_CB.transpose() * cov_C * axes.R_CB * E.transpose();
+        const Eigen::Matrix2d C_inv = C.inverse();
+        information += C_inv;
+        weighted += C_inv * (E * axes.R_CB.transpose() * r->u_C);
+      }
+      const Eigen::Matrix2d cov_leg = information.inverse();
+      PMCAL_THROW_UNLESS(cov_leg.allFinite(), InputError,
+                         "image '{}': the direction covariance of leg {}'s rods is singular",
+                         s->image, i + 1);
+      u[i] = (mean + E.transpose() * (cov_leg * weighted)).normalized();
+      cov_u.block<3, 3>(3 * i, 3 * i) = E.transpose() * cov_leg * E;
     }
     Eigen::MatrixXd dJ_du;
     const Eigen::MatrixXd J = model.jacobian_from_directions(xi_nominal, u, &dJ_du);

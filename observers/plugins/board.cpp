@@ -24,6 +24,8 @@ constexpr double kSigmaFloorPx = 0.05;
 /// The two IPPE solutions of a planar board are told apart when their sums of
 /// squared residuals differ by this many residual variances (chi-square units).
 constexpr double kAmbiguityChi2 = 16.0;
+/// Least fraction of the board's inner-corner area that the corners found must span.
+constexpr double kMinCoverage = 0.3;
 
 Eigen::Matrix3d rotation(const cv::Vec3d& rvec) {
   cv::Matx33d R;
@@ -53,6 +55,25 @@ class BoardObserver final : public pmcal::Observer {
     if (n < 6) return missing(fmt::format("board: only {} corners found", n));
 
     const std::vector<Eigen::Vector3d> corners_T = c.board.corners();
+    // Corners found in one corner of the board (the rest hidden by rods, say) leave its tilt
+    // weakly and, through corners refined next to an occluder, wrongly determined.
+    {
+      std::vector<cv::Point2f> found_T, all_T;
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d& p = corners_T.at(static_cast<std::size_t>(detection->ids[i]));
+        found_T.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      }
+      for (const Eigen::Vector3d& p : corners_T)
+        all_T.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      std::vector<cv::Point2f> hull_found, hull_all;
+      cv::convexHull(found_T, hull_found);
+      cv::convexHull(all_T, hull_all);
+      const double covered = cv::contourArea(hull_found) / cv::contourArea(hull_all);
+      if (covered < kMinCoverage)
+        return missing(fmt::format(
+            "board: the {} corners found span {:.0f} % of the board's corner area (least {:.0f} %)",
+            n, 100 * covered, 100 * kMinCoverage));
+    }
     std::vector<cv::Point3d> object;
     std::vector<cv::Point2d> image;  // normalised, undistorted
     for (int i = 0; i < n; ++i) {

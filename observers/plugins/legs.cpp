@@ -573,6 +573,7 @@ class LegsObserver final : public pmcal::Observer {
       // Whether every rod within reach of the edge search is parallel to this one (the
       // other rod of a parallelogram): any two of their limb planes then meet along u.
       bool beside_only_parallel = true;
+      bool parallel_beside = false;  // a parallel rod within reach at some station
       for (int j = 0; j < 2; ++j) {
         for (int i = 0; i < samples; ++i) {
           ++total;
@@ -608,6 +609,7 @@ class LegsObserver final : public pmcal::Observer {
               clear_other = std::min(clear_other, gap_px);
           }
           if (clear_other < 2 * kSearchPx) beside_only_parallel = false;
+          if (clear < kSearchPx + 2 && clear_other >= 2 * kSearchPx) parallel_beside = true;
           clear_px[static_cast<std::size_t>(j * samples + i)] = clear;
           bool hidden = clear_other < kMinClearPx;
           if (!hidden) {
@@ -867,7 +869,10 @@ class LegsObserver final : public pmcal::Observer {
       }
       // The range from the apparent width is wrong when a limb found is a parallel rod's:
       // the direction is still right (eq. 7 holds for any two planes along u), not the line.
-      const bool line_measured = std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError;
+      // With a parallel rod within reach of the edge search, which edge is whose cannot be
+      // told from one edge profile: the line is not trusted even when its range fits.
+      const bool line_measured =
+          std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError && !parallel_beside;
       if (!line_measured && !beside_only_parallel) {
         report.missing.push_back(fmt::format(
             "{}: its apparent width puts it at {:.3g} m, the prediction at {:.3g} m (an edge of "
@@ -877,8 +882,8 @@ class LegsObserver final : public pmcal::Observer {
       }
       if (!line_measured)
         report.missing.push_back(fmt::format(
-            "{}: line position (direction measured): its apparent width puts it at {:.3g} m, the "
-            "prediction at {:.3g} m; an edge found is the parallel rod's beside it",
+            "{}: line position (direction measured): a parallel rod beside it (apparent width: "
+            "{:.3g} m away, predicted {:.3g} m)",
             what, p.norm(), p0.norm()));
       pmcal::RodObservation obs;
       obs.rod = static_cast<int>(k);

@@ -112,6 +112,53 @@ TEST_CASE("board pose within its reported standard deviations") {
   CHECK(checked == 4);
 }
 
+TEST_CASE("board pose: the full covariance holds, and a board seen in one corner is refused") {
+  // The default experiment's ChArUco board on its mast: the error's chi-square under the
+  // full covariance, over 6 degrees of freedom, averaged over poses.
+  const auto board = load_observer(loader(), "board");
+  const SceneFile file = default_scene("i4");
+  double chi2 = 0;
+  int n = 0;
+  for (int k = 0; k < 6; ++k) {
+    Scene s = scene_at(pose(0.65 + 0.04 * k, -0.05 + 0.02 * k, -0.62 + 0.02 * k, 0.03 - 0.01 * k));
+    s.board = parse_board_spec("charuco:8x6:0.05:0.037");
+    s.setup.X_ET.translation() = Eigen::Vector3d(-0.15, 0.1, 0.3);
+    Rendering r = render(s, noisy(1.0, 20 + k));
+    Sample sample = sample_of(s);
+    board->observe(context_of(s, false), r.image, sample, nullptr);
+    REQUIRE(sample.board);
+    REQUIRE(sample.board->covariance);
+    Eigen::Matrix<double, 6, 1> e;
+    e << sample.board->X_CT.translation() - r.X_CT.translation(),
+        log_so3(sample.board->X_CT.linear() * r.X_CT.linear().transpose());
+    chi2 += e.dot(sample.board->covariance->ldlt().solve(e)) / 6;
+    ++n;
+    if (k > 0) continue;
+    // The same image with the board painted over beyond x_T = 0.175 m or y_T = 0.125 m:
+    // 12 corners are left, a quarter of the corner area, leaving the tilt to one corner.
+    cv::Mat masked = r.image.clone();
+    for (const auto& [lo, hi] : {std::pair{Eigen::Vector2d(0.175, -0.1), Eigen::Vector2d(0.4, 0.3)},
+                                 std::pair{Eigen::Vector2d(-0.1, 0.125), Eigen::Vector2d(0.4, 0.3)}}) {
+      std::vector<cv::Point> quad;
+      for (const Eigen::Vector2d& c : {lo, Eigen::Vector2d(hi.x(), lo.y()), hi, Eigen::Vector2d(lo.x(), hi.y())}) {
+        const auto px = s.camera.project(r.X_CT * Eigen::Vector3d(c.x(), c.y(), 0.0));
+        REQUIRE(px);
+        quad.emplace_back(static_cast<int>(std::lround(px->x())), static_cast<int>(std::lround(px->y())));
+      }
+      cv::fillConvexPoly(masked, quad, cv::Scalar(70));
+    }
+    Sample partial = sample_of(s);
+    const ObserverReport report = board->observe(context_of(s, false), masked, partial, nullptr);
+    INFO(fmt::format("{}", fmt::join(report.missing, "; ")));
+    CHECK_FALSE(partial.board);
+    REQUIRE(report.missing.size() == 1);
+    CHECK_THAT(report.missing[0], Catch::Contains("of the board's corner area"));
+  }
+  INFO("mean chi-square / 6: " << chi2 / n);
+  CHECK(chi2 / n < 3.0);
+  CHECK(chi2 / n > 0.1);
+}
+
 TEST_CASE("rod lines within their reported standard deviations") {
   const auto legs = load_observer(loader(), "legs");
   const Scene s = scene_at(pose(0.75, 0.0, -0.6, 0.0));

@@ -4,7 +4,7 @@
 //   build/bench/bench_vision_accuracy [poses per cell, default 8] [board spec]
 //
 // With a board spec (e.g. the default experiment's charuco:8x6:0.05:0.037) that board
-// is centred on the end-effector as `board_pose: centred` puts it.
+// takes the scene's, face up on the mast above the end-effector.
 //
 // Columns: board corner RMS error (px), board position and rotation errors (RMS
 // over poses, mm and mrad), the board pose error's chi-square over its 6 degrees of
@@ -32,8 +32,10 @@ int main(int argc, char** argv) {
   const pmcal::i4::I4Model model;
   pmcal::SceneFile file = pmcal::default_scene("i4");
   if (argc > 2) {
+    // Face up on the scene's 0.3 m mast, centred on it, as the default experiment puts it.
     file.board = pmcal::parse_board_spec(argv[2]);
-    file.X_ET = pmcal::centred_board_pose(file.board, file.X_BC);
+    const Eigen::Vector2d c = file.board.top_left_T() + file.board.size() / 2;
+    file.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.3);
   }
   const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
   const auto board = pmcal::load_observer(loader, "board");

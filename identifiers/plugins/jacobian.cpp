@@ -34,9 +34,14 @@ class JacobianTerm final : public pmcal::ErrorTerm {
                          "the Jacobian method on '{}' takes x_B from the camera pose, which needs at "
                          "least 3 board poses in the identification set, found {}",
                          c.model.name(), boards);
-      const BaseAxes axes = estimate_base_axes(c.model, c.xi, select(c.all, sets::kBaseRotation),
-                                               select(c.all, sets::kBaseTranslation),
-                                               c.model.pose_dim() - 1, along_z ? &R_CB : nullptr);
+      BaseAxes axes = estimate_base_axes(c.model, c.xi, select(c.all, sets::kBaseRotation),
+                                         select(c.all, sets::kBaseTranslation),
+                                         c.model.pose_dim() - 1, along_z ? &R_CB : nullptr);
+      // The axes measured from the board sets (I4) are noisy too: refined with the geometry,
+      // as the camera-rotation unknowns, their noise enters the sd. Held at the board sets'
+      // estimate, the I4's trial 0 of the default experiment was 10 sd off on S - q02/2 (1.4
+      // mm, its sd 0.14 mm); refined, within 0.4 sd (sd 0.6 mm).
+      axes.refine = true;
       return jacobian_blocks(c.model, measure_jacobians(c.model, c.xi, axes, samples));
     }
     PMCAL_THROW_UNLESS(jacobian_rows_are_leg_lines(c.model, c.xi), InputError,

@@ -22,8 +22,9 @@ namespace pmcal {
 struct BaseAxes {
   Eigen::Matrix3d R_CB = Eigen::Matrix3d::Identity();
   double axes_angle_error = 0;  ///< rad: how far the measured x_B and z_B are from orthogonal
-  /// x_B was not measured but taken from a camera pose estimate: the orientation is
-  /// then refined with the geometry, as the camera-rotation unknowns (frame_terms.hpp).
+  /// Refine the orientation with the geometry, as the camera-rotation unknowns
+  /// (frame_terms.hpp): set by estimate_base_axes when x_B was not measured but taken from
+  /// a camera pose estimate; the jacobian identifier sets it always.
   bool refine = false;
 };
 

@@ -311,6 +311,26 @@ TEST_CASE("a chessboard is found at its true corners, in its own order, in any o
   }
 }
 
+TEST_CASE("a chessboard grid with a corner on the wrong square is not smooth; true grids are") {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:0.025");
+  for (const auto& distortion : kDistortions) {
+    const CameraModel camera = test_camera(distortion);
+    for (const Eigen::Isometry3d& X_CT :
+         {board_pose(spec, 0.4, -0.3, 0.3, 0.2, {0.05, 0.03}),
+          board_pose(spec, 0.35, 0.4, -0.5, 0.8, {0.0, 0.0}),
+          board_pose(spec, 0.6, -0.6, 0.4, -2.4, {0.1, -0.05})}) {
+      const std::vector<Eigen::Vector2d> truth = true_corners(camera, spec, X_CT);
+      CHECK(chessboard_grid_is_smooth(truth, spec.cols, spec.rows));
+      // The last corner of a row, or one inside, moved onto the next square.
+      for (const int i : {spec.cols - 1, 2 * spec.cols + 4}) {
+        std::vector<Eigen::Vector2d> wrong = truth;
+        wrong[static_cast<size_t>(i)] += truth[1] - truth[0];
+        CHECK_FALSE(chessboard_grid_is_smooth(wrong, spec.cols, spec.rows));
+      }
+    }
+  }
+}
+
 TEST_CASE("a chessboard is found through lens distortion, and a partial one is refused") {
   const CameraModel camera = test_camera(kDistortions[1]);
   const BoardSpec spec = parse_board_spec("chessboard:9x6:0.025");

@@ -259,6 +259,9 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
     det.ids.push_back(static_cast<int>(i));
     det.pixels.emplace_back(g[i].x, g[i].y);
   }
+  // The detector can return a grid with a few corners on the wrong squares (seen once on a
+  // board turned by 45 degrees: one row 26 px off); refinement does not mend that.
+  if (!chessboard_grid_is_smooth(det.pixels, spec.cols, spec.rows)) return std::nullopt;
   return det;
 }
 
@@ -311,6 +314,25 @@ std::optional<BoardDetection> detect_charuco(const cv::Mat& grey, const BoardSpe
 }
 
 }  // namespace
+
+bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int cols, int rows) {
+  assert(pixels.size() == static_cast<size_t>(cols * rows));
+  const auto at = [&](int r, int c) -> const Eigen::Vector2d& {
+    return pixels[static_cast<size_t>(r * cols + c)];
+  };
+  const auto smooth = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                         const Eigen::Vector2d& c) {
+    const double spacing = 0.5 * ((b - a).norm() + (c - b).norm());
+    return (a - 2 * b + c).norm() / 2 <= std::max(2.0, 0.15 * spacing);
+  };
+  for (int r = 0; r < rows; ++r)
+    for (int c = 1; c + 1 < cols; ++c)
+      if (!smooth(at(r, c - 1), at(r, c), at(r, c + 1))) return false;
+  for (int c = 0; c < cols; ++c)
+    for (int r = 1; r + 1 < rows; ++r)
+      if (!smooth(at(r - 1, c), at(r, c), at(r + 1, c))) return false;
+  return true;
+}
 
 std::string BoardSpec::text() const {
   if (type == Type::kChessboard)

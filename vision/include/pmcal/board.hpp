@@ -47,6 +47,12 @@ struct BoardDetection {
   std::vector<Eigen::Vector2d> pixels;
 };
 
+/// Whether a detected chessboard grid (row-major, cols x rows pixels) is smooth: along every
+/// row and column, each corner within max(2 px, 15 % of the local spacing) of the midpoint of
+/// its two neighbours (perspective and lens distortion bend a grid far less). A corner
+/// put on the wrong square breaks it.
+bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int cols, int rows);
+
 /// Finds the board in an 8-bit grey image. nullopt when it is not found, or only
 /// partly for a chessboard, or when `time_budget_s` runs out (a fast pre-check
 /// rejects images without a board first).

@@ -871,13 +871,17 @@ class LegsObserver final : public pmcal::Observer {
       // the direction is still right (eq. 7 holds for any two planes along u), not the line.
       // With a parallel rod within reach of the edge search, which edge is whose cannot be
       // told from one edge profile: the line is not trusted even when its range fits.
-      const bool line_measured =
-          std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError && !parallel_beside;
+      const bool range_agrees = std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError;
+      const bool line_measured = range_agrees && !parallel_beside;
       if (!line_measured && !beside_only_parallel) {
-        report.missing.push_back(fmt::format(
-            "{}: its apparent width puts it at {:.3g} m, the prediction at {:.3g} m (an edge of "
-            "something beside it?)",
-            what, p.norm(), p0.norm()));
+        report.missing.push_back(
+            range_agrees
+                ? fmt::format("{}: a parallel rod and another rod beside it: its edges are "
+                              "ambiguous",
+                              what)
+                : fmt::format("{}: its apparent width puts it at {:.3g} m, the prediction at "
+                              "{:.3g} m (an edge of something beside it?)",
+                              what, p.norm(), p0.norm()));
         continue;
       }
       if (!line_measured)

@@ -412,4 +412,13 @@ TEST_CASE("Full observation covariances whiten the IKM, legs and line-Jacobian r
   const MatrixXd M_sd = residual_second_moment(legs_sd);
   INFO("legs with the standard deviations only: mean r r^T =\n" << M_sd);
   CHECK((M_sd - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff() > 0.5);
+
+  // A covariance that leaves a component across the line unweighted is named, not used.
+  std::vector<Sample> bad = design;
+  bad[1].rods[2].covariance = Matrix6d::Zero();
+  std::vector<const Sample*> bad_ptrs;
+  for (const Sample& s : bad) bad_ptrs.push_back(&s);
+  CHECK_THROWS_WITH(leg_blocks(kGough, unknowns, bad_ptrs),
+                    Catch::Contains(fmt::format("image '{}', rod {}", bad[1].image, bad[1].rods[2].rod)) &&
+                        Catch::Contains("not positive definite across the line"));
 }

@@ -262,7 +262,7 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> across(const RodObservation& obs) {
 
 /// Whitening of evaluate_rod's raw residuals (u.e1, u.e2[, offset.e1, offset.e2]):
 /// to first order their noise is (-e1.du, -e2.du, e1.dp, e2.dp).
-Eigen::MatrixXd rod_whitening(const RodObservation& obs) {
+Eigen::MatrixXd rod_whitening(const RodObservation& obs, const std::string& image) {
   const Eigen::Index rows = obs.m_C ? 4 : 2;
   if (!obs.covariance) {
     Eigen::Vector4d w(1 / obs.sigma_u, 1 / obs.sigma_u, 1 / obs.sigma_m, 1 / obs.sigma_m);
@@ -279,7 +279,8 @@ Eigen::MatrixXd rod_whitening(const RodObservation& obs) {
   const Eigen::MatrixXd cov = E * rod_direction_point_covariance(obs) * E.transpose();
   const Eigen::LLT<Eigen::MatrixXd> llt(cov);
   PMCAL_THROW_UNLESS(llt.info() == Eigen::Success, InputError,
-                     "rod {}: its covariance is not positive definite across the line", obs.rod);
+                     "image '{}', rod {}: its covariance is not positive definite across the line",
+                     image, obs.rod);
   return llt.matrixL().solve(Eigen::MatrixXd::Identity(rows, rows));
 }
 
@@ -351,7 +352,7 @@ std::vector<ResidualBlock> leg_blocks(const MechanismModel& model, const FrameUn
   for (const Sample* s : samples)
     for (const RodObservation& obs : s->rods)
       blocks.push_back([&model, ref = unknowns.reference, q = s->q, image = s->image, obs,
-                        W = rod_whitening(obs)](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                        W = rod_whitening(obs, s->image)](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                                                 Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
         Eigen::MatrixXd dAB_dxi;
         const Rod rod = rod_at_joints(model, xi, q, obs.rod, image, dr_dxi || dr_dnu ? &dAB_dxi : nullptr);

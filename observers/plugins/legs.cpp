@@ -37,8 +37,9 @@ constexpr double kProfileBiasPx = 0.02;
 /// Bias (px) of the two limbs moving apart together, on top: the range's (bench_vision_accuracy).
 constexpr double kWidthBiasPx = 0.04;
 constexpr double kStripMarginPx = 5.0;  ///< of background beyond each limb in the profile fit
-/// A limb with another rod or the board nearer than this (px, predicted) is not searched;
-/// nearer than 2 kSearchPx, its search and its strip stop halfway to the neighbour.
+/// A limb with a non-parallel rod nearer than this (px, predicted) is not searched; with one
+/// nearer than 2 kSearchPx, its outward search stops halfway to it. The profile strip stops
+/// halfway to any rod beside it, parallel or not.
 constexpr double kMinClearPx = 1.5;
 /// The range of the measured axis (from the apparent width and the known radius) may
 /// differ from the predicted one by this fraction; more, and the two limbs found are not

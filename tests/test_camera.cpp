@@ -368,6 +368,22 @@ TEST_CASE("a ChArUco board is found at its true corners, also partly seen") {
   CHECK(rms_error(*det, truth) < 0.1);
 }
 
+namespace {
+
+/// The built-in I4 scene at the nominal geometry, with board `text` on the mast.
+Scene i4_scene(const i4::I4Model& model, const SceneFile& file, const char* text) {
+  Scene scene;
+  scene.model = &model;
+  scene.xi = model.nominal().values();
+  scene.setup.X_CB = file.X_BC.inverse();
+  scene.setup.X_ET = file.X_ET;
+  scene.camera = file.camera;
+  scene.board = parse_board_spec(text);
+  return scene;
+}
+
+}  // namespace
+
 TEST_CASE("boards on the rendered I4 end-effector are found at the renderer's true corners") {
   const i4::I4Model model;
   const SceneFile file = default_scene("i4");
@@ -375,12 +391,7 @@ TEST_CASE("boards on the rendered I4 end-effector are found at the renderer's tr
   options.supersampling = 3;
   options.blur_sigma_px = 0.5;
   for (const char* text : {"chessboard:9x6:0.04", "charuco:7x5:0.05:0.035"}) {
-    Scene scene;
-    scene.model = &model;
-    scene.xi = model.nominal().values();
-    scene.setup.X_CB = file.X_BC.inverse();
-    scene.camera = file.camera;
-    scene.board = parse_board_spec(text);
+    Scene scene = i4_scene(model, file, text);
     // The board centred on E, held 0.15 m toward the camera, in front of the rods.
     scene.setup.X_ET = centred_board_pose(scene.board, file.X_BC);
     scene.setup.X_ET.translation() -= 0.15 * file.X_BC.linear().col(2);
@@ -395,6 +406,80 @@ TEST_CASE("boards on the rendered I4 end-effector are found at the renderer's tr
       CHECK(det->ids.size() == scene.board.corners().size());
       CHECK(rms_error(*det, r.corner_pixels) < 0.1);
     }
+  }
+}
+
+namespace {
+
+/// X_CT moved by `dp_T` (m, in T) and turned by `dw_T` (rad, about T's axes).
+Eigen::Isometry3d nudged(const Eigen::Isometry3d& X_CT, const Eigen::Vector3d& dp_T,
+                         const Eigen::Vector3d& dw_T) {
+  Eigen::Isometry3d X = X_CT;
+  X.translate(dp_T);
+  X.rotate(Eigen::AngleAxisd(dw_T.norm(), dw_T.normalized()));
+  return X;
+}
+
+}  // namespace
+
+TEST_CASE("near a predicted pose a board is found at the renderer's true corners, and only there") {
+  const i4::I4Model model;
+  const SceneFile file = default_scene("i4");
+  RenderOptions options;
+  options.supersampling = 3;
+  options.blur_sigma_px = 0.6;
+  options.noise_sd = 1.0;
+  for (const char* text : {"chessboard:7x4:0.04", "charuco:8x6:0.05:0.037"}) {
+    Scene scene = i4_scene(model, file, text);  // the board on the mast, above the rods
+    scene.q = model.ikm(scene.xi, Eigen::VectorXd(Eigen::Vector4d(0.72, 0.05, -0.62, 0.15)));
+    const Rendering r = render(scene, options);
+    const std::size_t all = scene.board.corners().size();
+    const auto cold = detect_board(r.image, scene.board, kBudget);
+    REQUIRE(cold);
+    INFO(text);
+    // Predictions off by up to 10 mm and 15 mrad (a few px), and by most of a square.
+    const double s = scene.board.square;
+    for (const auto& [dp, dw] : std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>{
+             {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}},
+             {{0.006, -0.008, 0.01}, {0.01, -0.015, 0.01}},
+             {{0.8 * s, 0.0, 0.0}, {0.0, 0.0, 0.0}},
+             {{-0.6 * s, 0.7 * s, 0.0}, {0.0, 0.0, 0.02}}}) {
+      INFO("prediction off by " << dp.transpose() << " m, " << dw.transpose() << " rad");
+      const auto det = detect_board_near(r.image, scene.board, scene.camera,
+                                         nudged(r.X_CT, dp, dw), kBudget);
+      REQUIRE(det);
+      CHECK(rms_error(*det, r.corner_pixels) < 0.1);
+      if (scene.board.type == BoardSpec::Type::kChessboard) CHECK(det->ids.size() == all);
+      // The same corners as the whole-frame search.
+      CHECK(det->ids == cold->ids);
+    }
+    // Predicted three squares away: the chessboard's match fails (its window reaches about a
+    // square), the ChArUco board's markers still name their corners. No board: nothing.
+    const auto far = detect_board_near(r.image, scene.board, scene.camera,
+                                       nudged(r.X_CT, {3 * s, 3 * s, 0.0}, {0, 0, 0}), kBudget);
+    if (scene.board.type == BoardSpec::Type::kChessboard) {
+      CHECK_FALSE(far);
+    } else {
+      REQUIRE(far);
+      CHECK(rms_error(*far, r.corner_pixels) < 0.1);
+    }
+    RenderOptions without = options;
+    without.draw_board = false;
+    CHECK_FALSE(detect_board_near(render(scene, without).image, scene.board, scene.camera, r.X_CT,
+                                  kBudget));
+    if (scene.board.type == BoardSpec::Type::kChessboard) {
+      // A chessboard is found whole or not at all: a bright rod across two of its corners.
+      cv::Mat crossed = r.image.clone();
+      const Eigen::Vector2d a = r.corner_pixels[0], b = r.corner_pixels[scene.board.cols + 1];
+      cv::line(crossed, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), cv::Scalar(230), 3);
+      CHECK_FALSE(detect_board_near(crossed, scene.board, scene.camera, r.X_CT, kBudget));
+    }
+    cv::Mat noise(r.image.size(), CV_8U);
+    cv::RNG rng(7);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    CHECK_FALSE(detect_board_near(noise, scene.board, scene.camera, r.X_CT, kBudget));
+    CHECK_FALSE(detect_board_near(cv::Mat(r.image.size(), CV_8U, cv::Scalar(0)), scene.board,
+                                  scene.camera, r.X_CT, kBudget));
   }
 }
 
@@ -479,6 +564,21 @@ TEST_CASE("the chessboard search finds at full resolution squares too small for 
     const Rendering r = small_board_view(spec, square_px);
     const auto det = detect_board(r.image, spec, kBudget);
     INFO("squares of " << square_px << " px");
+    REQUIRE(det);
+    REQUIRE(det->ids.size() == spec.corners().size());
+    CHECK(rms_error(*det, r.corner_pixels) < 0.1);
+  }
+}
+
+TEST_CASE("near a predicted pose, chessboards of 6 to 9 px squares are found") {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:0.01");
+  const CameraModel camera = paper_camera();
+  for (const double square_px : {6.0, 8.0, 9.0}) {
+    const Rendering r = small_board_view(spec, square_px);
+    INFO("squares of " << square_px << " px");
+    const auto det = detect_board_near(r.image, spec, camera,
+                                       nudged(r.X_CT, {0.003, -0.002, 0.01}, {0.01, 0.0, 0.01}),
+                                       kBudget);
     REQUIRE(det);
     REQUIRE(det->ids.size() == spec.corners().size());
     CHECK(rms_error(*det, r.corner_pixels) < 0.1);

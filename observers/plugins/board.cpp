@@ -1,6 +1,7 @@
 // The board observer: the calibration board's pose X_CT by PnP on its detected
 // corners (IPPE for the planar start, then Levenberg-Marquardt), with every
-// result checked and its covariance from the PnP Jacobian.
+// result checked and its covariance from the PnP Jacobian. With a camera pose in the
+// context, the board is first looked for where the nominal model predicts it.
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -49,7 +50,21 @@ class BoardObserver final : public pmcal::Observer {
       report.missing.push_back(std::move(why));
       return report;
     };
-    const auto detection = pmcal::detect_board(grey, c.board, c.time_budget_s);
+    // Near where the nominal model puts the board, when the camera pose is known; else,
+    // or if it is not there, in the whole frame.
+    std::optional<pmcal::BoardDetection> detection;
+    if (c.setup && c.model != nullptr) {
+      try {
+        const Eigen::VectorXd X = c.model->dkm(c.xi, sample.q);
+        const Eigen::Isometry3d X_CT_predicted =
+            c.setup->X_CB * c.model->end_effector(c.xi, X) * c.setup->X_ET;
+        detection =
+            pmcal::detect_board_near(grey, c.board, c.camera, X_CT_predicted, c.time_budget_s);
+      } catch (const pmcal::Error&) {
+        // No nominal pose for these joint values: the whole frame is searched.
+      }
+    }
+    if (!detection) detection = pmcal::detect_board(grey, c.board, c.time_budget_s);
     if (!detection) return missing("board not found");
     const auto n = static_cast<int>(detection->ids.size());
     if (n < 6) return missing(fmt::format("board: only {} corners found", n));

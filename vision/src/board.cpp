@@ -137,6 +137,13 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// Whether the image is too uniform to show a board (a fraction of a millisecond).
+bool is_uniform(const cv::Mat& grey) {
+  cv::Scalar mean, sd;
+  cv::meanStdDev(grey, mean, sd);
+  return sd[0] < 5.0;
+}
+
 /// Sub-pixel refinement with a window that stays within one square.
 void refine(const cv::Mat& grey, std::vector<cv::Point2f>& corners, float spacing_px,
             double fraction = 0.4) {
@@ -215,10 +222,6 @@ std::vector<cv::Point2f> orient_chessboard(const cv::Mat& grey, std::vector<cv::
 std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const BoardSpec& spec,
                                                 double budget_s, Clock::time_point t0) {
   const cv::Size pattern(spec.cols, spec.rows);
-  // A uniform image has no board (a fraction of a millisecond).
-  cv::Scalar mean, sd;
-  cv::meanStdDev(grey, mean, sd);
-  if (sd[0] < 5.0) return std::nullopt;
   // Search a copy at most 512 px wide first: the detector's cost grows with the image
   // size. In a 1024 x 768 frame it finds squares of 10 to 13 px and more (of the frame) this
   // way; smaller ones are lost, as checkChessboard's gate below rarely opens for them
@@ -310,6 +313,99 @@ std::optional<BoardDetection> detect_charuco(const cv::Mat& grey, const BoardSpe
     det.pixels.emplace_back(corners[i].x, corners[i].y);
   }
   if (det.ids.size() < 4) return std::nullopt;
+  return det;
+}
+
+/// Least normalised cross-correlation of the frame with the board's predicted image, and
+/// the margin by which the best shift must beat any other half a square or more from it.
+constexpr double kMinMatch = 0.5;
+constexpr double kMatchMargin = 0.1;
+
+/// The chessboard near its predicted corners `predicted` (pixels, row-major): the frame
+/// in `window` matched with the board's image warped by `H` (board image -> frame pixels),
+/// each predicted corner moved by the best shift and refined, then checked.
+std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSpec& spec,
+                                              const cv::Mat& board, double pixels_per_metre,
+                                              const cv::Mat& H, const cv::Rect& box, int reach,
+                                              std::vector<cv::Point2f> predicted,
+                                              const std::vector<cv::Point2f>& square_centres,
+                                              float spacing) {
+  // The template: the board's predicted image over the part of its box that leaves room
+  // for every shift inside the frame.
+  const cv::Rect inner(reach, reach, grey.cols - 2 * reach, grey.rows - 2 * reach);
+  const cv::Rect templ_box = box & inner;
+  if (templ_box.area() < box.area() / 2 || templ_box.width < 8 || templ_box.height < 8)
+    return std::nullopt;
+  const cv::Rect search_box(templ_box.x - reach, templ_box.y - reach, templ_box.width + 2 * reach,
+                            templ_box.height + 2 * reach);
+  const cv::Mat search = grey(search_box);
+  cv::Matx33d to_templ(1, 0, -templ_box.x, 0, 1, -templ_box.y, 0, 0, 1);
+  cv::Mat templ;
+  cv::warpPerspective(board, templ, cv::Mat(to_templ) * H, templ_box.size(), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::mean(search));
+  cv::Mat score;
+  cv::matchTemplate(search, templ, score, cv::TM_CCOEFF_NORMED);
+  double best = 0.0, second = 0.0;
+  cv::Point at;
+  cv::minMaxLoc(score, nullptr, &best, nullptr, &at);
+  cv::Mat elsewhere(score.size(), CV_8U, cv::Scalar(255));
+  cv::circle(elsewhere, at, std::max(1, static_cast<int>(0.5f * spacing)), cv::Scalar(0), -1);
+  cv::minMaxLoc(score, nullptr, &second, nullptr, nullptr, elsewhere);
+  if (!(best >= kMinMatch && best - second >= kMatchMargin)) return std::nullopt;
+  const cv::Point2f shift(static_cast<float>(at.x - reach), static_cast<float>(at.y - reach));
+
+  std::vector<cv::Point2f> start = predicted;
+  for (cv::Point2f& p : start) p += shift;
+  std::vector<cv::Point2f> g = start;
+  refine(grey, g, spacing);
+  // Each corner where a corner of the squares is: near its start, and with the four
+  // squares around it as dark or light as the printed board has them.
+  const auto grey_at = [&](cv::Point2f p) {
+    const int u = std::clamp(static_cast<int>(std::lround(p.x)), 0, grey.cols - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(p.y)), 0, grey.rows - 1);
+    return static_cast<double>(grey.at<unsigned char>(v, u));
+  };
+  const Eigen::Vector2d tl = spec.top_left_T();
+  const std::vector<Eigen::Vector3d> corners_T = spec.corners();
+  const auto printed_dark = [&](std::size_t corner, int k) {
+    const int dx = (k & 1) ? 1 : -1, dy = (k & 2) ? 1 : -1;
+    const Eigen::Vector3d& p_T = corners_T[corner];
+    const double x = (p_T.x() + 0.5 * dx * spec.square - tl.x()) * pixels_per_metre - 0.5;
+    const double y = (p_T.y() + 0.5 * dy * spec.square - tl.y()) * pixels_per_metre - 0.5;
+    return board.at<unsigned char>(static_cast<int>(std::lround(y)),
+                                   static_cast<int>(std::lround(x))) < 128;
+  };
+  double dark_sum = 0.0, light_sum = 0.0;
+  std::vector<std::array<double, 4>> seen(g.size());
+  std::vector<std::array<bool, 4>> dark(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (!std::isfinite(g[i].x) || !std::isfinite(g[i].y) ||
+        cv::norm(g[i] - start[i]) > 0.4 * spacing)
+      return std::nullopt;
+    for (int k = 0; k < 4; ++k) {
+      seen[i][k] = grey_at(square_centres[4 * i + static_cast<std::size_t>(k)] + shift);
+      dark[i][k] = printed_dark(i, k);
+      (dark[i][k] ? dark_sum : light_sum) += seen[i][k];
+    }
+  }
+  const double contrast = (light_sum - dark_sum) / (2.0 * static_cast<double>(g.size()));
+  if (!(contrast > 10.0)) return std::nullopt;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    double darkest_light = 255.0, lightest_dark = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      if (dark[i][k])
+        lightest_dark = std::max(lightest_dark, seen[i][k]);
+      else
+        darkest_light = std::min(darkest_light, seen[i][k]);
+    }
+    if (darkest_light - lightest_dark < 0.3 * contrast) return std::nullopt;
+  }
+  BoardDetection det;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    det.ids.push_back(static_cast<int>(i));
+    det.pixels.emplace_back(g[i].x, g[i].y);
+  }
+  if (!chessboard_grid_is_smooth(det.pixels, spec.cols, spec.rows)) return std::nullopt;
   return det;
 }
 
@@ -453,9 +549,98 @@ std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec&
                      "board detection needs an 8-bit grey image; got {} x {} of OpenCV type {}",
                      grey.cols, grey.rows, grey.type());
   const Clock::time_point t0 = Clock::now();
+  if (is_uniform(grey)) return std::nullopt;
   return spec.type == BoardSpec::Type::kChessboard
              ? detect_chessboard(grey, spec, time_budget_s, t0)
              : detect_charuco(grey, spec, time_budget_s, t0);
+}
+
+std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const BoardSpec& spec,
+                                                const CameraModel& camera,
+                                                const Eigen::Isometry3d& X_CT_predicted,
+                                                double time_budget_s) {
+  PMCAL_THROW_UNLESS(!grey.empty() && grey.type() == CV_8UC1, InputError,
+                     "board detection needs an 8-bit grey image; got {} x {} of OpenCV type {}",
+                     grey.cols, grey.rows, grey.type());
+  const Clock::time_point t0 = Clock::now();
+  const bool chessboard = spec.type == BoardSpec::Type::kChessboard;
+  if (is_uniform(grey)) return std::nullopt;
+  const int nx = chessboard ? spec.cols : spec.cols - 1, ny = chessboard ? spec.rows : spec.rows - 1;
+  std::vector<cv::Point2f> predicted;
+  const auto seen_at = [&](const Eigen::Vector3d& p_T) -> std::optional<cv::Point2f> {
+    const Eigen::Vector3d p_C = X_CT_predicted * p_T;
+    if (!(p_C.z() > 0.0)) return std::nullopt;
+    const auto px = camera.project(p_C);
+    if (!px || !px->allFinite()) return std::nullopt;
+    return cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));
+  };
+  for (const Eigen::Vector3d& p_T : spec.corners()) {
+    const auto p = seen_at(p_T);
+    if (!p) return std::nullopt;
+    predicted.push_back(*p);
+  }
+  const float spacing = min_spacing(predicted, nx, ny);
+  if (!(spacing > 3.0f)) return std::nullopt;
+  // The printed board's outline, and the window searched: its box and a square or more.
+  const Eigen::Vector2d tl = spec.top_left_T(), size = spec.size();
+  std::vector<cv::Point2f> outline;
+  for (int k = 0; k < 4; ++k) {
+    const auto p = seen_at(Eigen::Vector3d(tl.x() + ((k == 1 || k == 2) ? size.x() : 0.0),
+                                           tl.y() + (k >= 2 ? size.y() : 0.0), 0.0));
+    if (!p) return std::nullopt;
+    outline.push_back(*p);
+  }
+  const cv::Rect frame(0, 0, grey.cols, grey.rows);
+  const cv::Rect box = cv::boundingRect(outline) & frame;
+  if (box.area() < 64) return std::nullopt;
+  const int reach = static_cast<int>(std::ceil(std::max(12.0f, 1.2f * spacing)));
+
+  if (!chessboard) {
+    const cv::Rect window =
+        cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) &
+        frame;
+    auto det = detect_charuco(grey(window), spec, time_budget_s, t0);
+    if (!det) return std::nullopt;
+    for (Eigen::Vector2d& p : det->pixels) p += Eigen::Vector2d(window.x, window.y);
+    return det;
+  }
+
+  // The board's image, at about twice the frame's resolution, and its homography to the
+  // frame through the predicted corners and outline (lens distortion averaged over it).
+  float widest = 0.0f;
+  for (int r = 0; r < ny; ++r)
+    for (int c = 0; c + 1 < nx; ++c)
+      widest = std::max(widest, static_cast<float>(cv::norm(
+                                    predicted[static_cast<std::size_t>(r * nx + c + 1)] -
+                                    predicted[static_cast<std::size_t>(r * nx + c)])));
+  const double ppm = std::min(2.0 * widest / spec.square, 2000.0 / std::max(size.x(), size.y()));
+  const cv::Mat board = board_image(spec, ppm);
+  std::vector<cv::Point2f> from, to = predicted;
+  const auto board_pixel = [&](double x_T, double y_T) {
+    return cv::Point2f(static_cast<float>((x_T - tl.x()) * ppm - 0.5),
+                       static_cast<float>((y_T - tl.y()) * ppm - 0.5));
+  };
+  for (const Eigen::Vector3d& p_T : spec.corners()) from.push_back(board_pixel(p_T.x(), p_T.y()));
+  for (int k = 0; k < 4; ++k) {
+    from.push_back(board_pixel(tl.x() + ((k == 1 || k == 2) ? size.x() : 0.0),
+                               tl.y() + (k >= 2 ? size.y() : 0.0)));
+    to.push_back(outline[static_cast<std::size_t>(k)]);
+  }
+  const cv::Mat H = cv::findHomography(from, to, 0);
+  if (H.empty()) return std::nullopt;
+  // The centres of the four squares around each corner, as predicted.
+  std::vector<cv::Point2f> square_centres;
+  for (const Eigen::Vector3d& p_T : spec.corners())
+    for (int k = 0; k < 4; ++k) {
+      const double dx = (k & 1) ? 0.5 : -0.5, dy = (k & 2) ? 0.5 : -0.5;
+      const auto p = seen_at(p_T + spec.square * Eigen::Vector3d(dx, dy, 0.0));
+      if (!p) return std::nullopt;
+      square_centres.push_back(*p);
+    }
+  auto det = chessboard_near(grey, spec, board, ppm, H, box, reach, std::move(predicted),
+                             square_centres, spacing);
+  if (!det || seconds_since(t0) > time_budget_s) return std::nullopt;
+  return det;
 }
 
 }  // namespace pmcal

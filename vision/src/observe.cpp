@@ -25,6 +25,9 @@ namespace pmcal {
 
 namespace {
 
+/// Images on which the first observers run before the camera is located.
+constexpr int kLocatingImages = 12;
+
 /// Runs body(k) for k in [0, n) on `threads` threads; rethrows the first exception.
 template <typename Body>
 void parallel_for(int n, int threads, const Body& body) {
@@ -254,8 +257,12 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
   context.board = board;
   context.time_budget_s = options.time_budget_s;
   std::vector<std::vector<std::string>> missing(samples.size());
-  const auto run = [&](const std::vector<std::shared_ptr<const Observer>>& observers) {
-    parallel_for(n, options.threads, [&](int k) {
+  // Runs `observers` on the images `which` (all when empty).
+  const auto run = [&](const std::vector<std::shared_ptr<const Observer>>& observers,
+                       const std::vector<int>& which = {}) {
+    const int count = which.empty() ? n : static_cast<int>(which.size());
+    parallel_for(count, options.threads, [&](int i) {
+      const int k = which.empty() ? i : which[static_cast<std::size_t>(i)];
       for (const auto& observer : observers) {
         if (observer->name() == "board") samples[k].board.reset();
         if (observer->name() == "legs") samples[k].rods.clear();
@@ -265,7 +272,32 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
       }
     });
   };
-  run(first);
+  // The first observers on a few images spread over the set, the camera located from
+  // their boards, then on the rest with that camera pose: the board observer looks for
+  // each board where the nominal model puts it, a few times faster than in the whole frame.
+  {
+    std::vector<int> locating, rest;
+    const int used = std::min(n, kLocatingImages);
+    for (int i = 0, next = 0; i < n; ++i) {
+      const bool pick = next < used && i == next * n / used;
+      (pick ? locating : rest).push_back(i);
+      next += pick;
+    }
+    run(first, locating);
+    std::vector<const Sample*> with_boards;
+    for (int k : locating)
+      if (samples[k].board) with_boards.push_back(&samples[k]);
+    if (runs_board && !rest.empty() && with_boards.size() >= 3) {
+      try {
+        context.setup = refine_setup(model, nominal, initial_setup(model, nominal, with_boards),
+                                     with_boards);
+      } catch (const Error&) {
+        context.setup.reset();  // the rest searched in the whole frame
+      }
+    }
+    run(first, rest);
+    context.setup.reset();
+  }
 
   ObserveSummary summary;
   if (!second.empty()) {

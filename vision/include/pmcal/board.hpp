@@ -8,7 +8,10 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+
+#include "pmcal/camera.hpp"
 
 namespace pmcal {
 
@@ -58,5 +61,16 @@ bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int c
 /// rejects images without a board first).
 std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec& spec,
                                            double time_budget_s = 0.5);
+
+/// Finds the board near its predicted pose X_CT (say from the nominal model and an
+/// approximate camera pose), in a window around its predicted image: a chessboard by
+/// matching that image (a shift of up to about a square) and refining each predicted
+/// corner, all of which must show the four squares the board has there; a ChArUco board
+/// by the marker search in the window. A few times faster than detect_board(); nullopt
+/// when the board is not found there, or only partly for a chessboard.
+std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const BoardSpec& spec,
+                                                const CameraModel& camera,
+                                                const Eigen::Isometry3d& X_CT_predicted,
+                                                double time_budget_s = 0.5);
 
 }  // namespace pmcal

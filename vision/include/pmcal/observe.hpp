@@ -29,9 +29,11 @@ struct ObserveSummary {
 };
 
 /// Reads each sample's image (image_dir / sample.image), runs the board observer on
-/// all of them, locates the camera from the board poses with the nominal geometry
-/// (initial_setup), then runs the other observers, filling the samples' board and
-/// rods. A missing or unreadable image is an InputError naming it.
+/// all of them (on a dozen spread over the set first, then on the rest with the camera
+/// located from those, so that it looks for each board where the model predicts it),
+/// locates the camera from all the board poses with the nominal geometry (initial_setup),
+/// then runs the other observers, filling the samples' board and rods. A missing or
+/// unreadable image is an InputError naming it.
 ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& model,
                               const Eigen::VectorXd& nominal, const CameraModel& camera,
                               const BoardSpec& board, const std::filesystem::path& image_dir,

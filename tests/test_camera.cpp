@@ -526,9 +526,8 @@ Rendering small_board_view(const BoardSpec& spec, double square_px, bool draw_bo
 
 }  // namespace
 
-// detect_chessboard searches a copy at most 512 px wide first, then the full image when
-// cv::checkChessboard sees a board there. In a 1024 x 768 frame, squares of 8 px are 4 px
-// in the copy: too small for it.
+// detect_chessboard searches a copy at most 512 px wide first, then the full image. In a
+// 1024 x 768 frame, squares of 8 px are 4 px in the copy: too small for it.
 TEST_CASE(
     "the chessboard search: a 1024 x 768 frame without a board is rejected, one with "
     "12 px squares found") {
@@ -553,12 +552,10 @@ TEST_CASE(
   CHECK(cv::findChessboardCornersSB(tiny.image, pattern, found, cv::CALIB_CB_NORMALIZE_IMAGE));
 }
 
-// Known to fail (hence [!shouldfail]; drop the tag once it passes): cv::checkChessboard,
-// the gate of the full-resolution search, sees no board below ~13 px squares, and above
-// 10 px the copy already finds it, so boards of 6 to 9 px squares are lost although
-// cv::findChessboardCornersSB finds them in the full image.
-TEST_CASE("the chessboard search finds at full resolution squares too small for its copy",
-          "[!shouldfail]") {
+// With a budget of seconds (camera calibration), the full image is searched too; under
+// the observers' half second, only when cv::checkChessboard sees a board there, which it
+// does not below ~13 px squares.
+TEST_CASE("with time to spare, the chessboard search finds squares too small for its copy") {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:0.01");
   for (const double square_px : {8.0, 9.0}) {
     const Rendering r = small_board_view(spec, square_px);

@@ -223,11 +223,10 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
                                                 double budget_s, Clock::time_point t0) {
   const cv::Size pattern(spec.cols, spec.rows);
   // Search a copy at most 512 px wide first: the detector's cost grows with the image
-  // size. In a 1024 x 768 frame it finds squares of 10 to 13 px and more (of the frame) this
-  // way; smaller ones are lost, as checkChessboard's gate below rarely opens for them
-  // (tests/test_camera.cpp, "[!shouldfail]"). cv::findChessboardCorners is not used: on
-  // some textures it takes seconds to minutes to find nothing (opencv#23558), and
-  // cv::checkChessboard, its pre-check, misses clean boards of 10 px squares.
+  // size. In a 1024 x 768 frame it finds squares of 10 px and more (of the frame) this
+  // way. cv::findChessboardCorners is not used: on some textures it takes seconds to
+  // minutes to find nothing (opencv#23558), and cv::checkChessboard, its pre-check,
+  // misses clean boards of 10 px squares.
   const double scale = std::min(1.0, 512.0 / std::max(grey.cols, grey.rows));
   cv::Mat small;
   if (scale < 1.0)
@@ -239,12 +238,14 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
   const Clock::time_point t_small = Clock::now();
   bool found = cv::findChessboardCornersSB(small, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
   const double predicted_s = seconds_since(t_small) / (scale * scale);
-  // Squares may have been too small in the copy: the full image, if time allows and
-  // cv::checkChessboard sees a board in it (a few ms; it misses some boards that the
-  // copy's search finds, but a frame without a board then costs the copy's search only,
-  // not the full image's, ~8x that).
+  // Squares may have been too small in the copy: the full image (~6x the copy's time),
+  // when that takes under a tenth of the budget (offline: camera calibration), or else
+  // when time allows and cv::checkChessboard sees a board (a few ms; it sees none below
+  // ~13 px squares, so under the observers' budget squares of 6 to 9 px are lost, unless
+  // the board is looked for near a predicted pose: detect_board_near).
+  const bool affordable = predicted_s < 0.1 * budget_s;
   if (!found && scale < 0.9 && seconds_since(t0) + predicted_s < 0.5 * budget_s &&
-      cv::checkChessboard(grey, pattern)) {
+      (affordable || cv::checkChessboard(grey, pattern))) {
     used = 1.0;
     found = cv::findChessboardCornersSB(grey, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
   }

@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <vector>
@@ -157,10 +158,12 @@ class DomeTable {
     return table;
   }
   static constexpr double kKappaMin = 0.02, kKappaMax = 2.0;
-  /// D and its derivatives in u and kappa; kappa in [kKappaMin, kKappaMax].
-  void eval(double u, double kappa, double& D, double& D_u, double& D_kappa) const {
-    const double sign = u < 0 ? -1.0 : 1.0, a = std::abs(u) / kStep;
-    const double l = std::clamp(std::log(kappa / kKappaMin) / kLogRatio, 0.0, kKappas - 1.001);
+  /// D and its derivatives in u and kappa; kappa in [kKappaMin, kKappaMax], given with
+  /// log(kappa / kKappaMin) and 1 / kappa (the caller has them cheaper than a log each).
+  void eval(double u, double log_ratio, double inv_kappa, double& D, double& D_u,
+            double& D_kappa) const {
+    const double sign = u < 0 ? -1.0 : 1.0, a = std::abs(u) * kInvStep;
+    const double l = std::clamp(log_ratio * kInvLogRatio, 0.0, kKappas - 1.001);
     const int i = static_cast<int>(a), k = static_cast<int>(l);
     if (i + 1 >= nu_) {
       D = D_u = D_kappa = 0.0;
@@ -171,14 +174,16 @@ class DomeTable {
     const float* r1 = r0 + nu_;
     const double v0 = r0[0] + fu * (r0[1] - r0[0]), v1 = r1[0] + fu * (r1[1] - r1[0]);
     D = v0 + fk * (v1 - v0);
-    D_u = sign * ((1 - fk) * (r0[1] - r0[0]) + fk * (r1[1] - r1[0])) / kStep;
-    D_kappa = (v1 - v0) / (kLogRatio * kappa);
+    D_u = sign * ((1 - fk) * (r0[1] - r0[0]) + fk * (r1[1] - r1[0])) * kInvStep;
+    D_kappa = (v1 - v0) * kInvLogRatio * inv_kappa;
   }
 
  private:
   static constexpr double kStep = 0.01;  ///< in u and in v
+  static constexpr double kInvStep = 1.0 / kStep;
   static constexpr int kKappas = 96;
   static constexpr double kLogRatio = 0.04847547;  ///< log(kKappaMax / kKappaMin) / (kKappas - 1)
+  static constexpr double kInvLogRatio = 1.0 / kLogRatio;
   DomeTable() {
     nu_ = static_cast<int>(std::ceil((1.0 + 6.5 * kKappaMax) / kStep)) + 2;
     table_.assign(static_cast<std::size_t>(kKappas) * nu_, 0.0f);
@@ -216,14 +221,47 @@ class DomeTable {
 /// / h)^2) for t in [e2, e1] (ambient, and Lambertian under any distant lights: the
 /// image of a matte cylinder; q3 a slow change of brightness along it, which a taper
 /// would otherwise absorb), blurred by the Gaussian of sd sigma of the optics and the
-/// pixel area. Linear in (b0, b1, b2, q0, q1, q2, q3) (basis values `v`, in the order
-/// 1, s, a, box, box t, dome, box a); `d_e1`, `d_e2`, `d_sigma` are the derivatives of
-/// the four q-terms (box terms in closed form, by the heat equation
-/// d g / d sigma = sigma d^2 g / d s^2; the dome from DomeTable).
-/// False if the rod is too blurred for the model (sigma > 2 half-widths).
+/// pixel area. Linear in (b0, b1, b2, q0, q1, q2, q3) (basis values 1, s, a, then `v`:
+/// box, box t, dome, box a); `d_e1`, `d_e2`, `d_sigma` are the derivatives of the first
+/// three q-terms (box terms in closed form, by the heat equation d g / d sigma = sigma
+/// d^2 g / d s^2; the dome from DomeTable), the fourth's being a times the first's.
 struct ProfileBasis {
-  double v[7];
-  double d_e1[4], d_e2[4], d_sigma[4];
+  double v[4];
+  double d_e1[3], d_e2[3], d_sigma[3];
+};
+
+/// What the pixels of one evaluation share: the blur sigma (px), 1 / sigma,
+/// log(sigma / kKappaMin) and the dome's table.
+struct Blur {
+  explicit Blur(double sigma_px)
+      : sigma(sigma_px),
+        inv(1.0 / sigma_px),
+        log_ratio(std::log(sigma_px / DomeTable::kKappaMin)),
+        dome(DomeTable::get()) {}
+  double sigma, inv, log_ratio;
+  const DomeTable& dome;
+};
+
+/// log(h) of a slowly varying h (a rod's half-width over a chunk): exact at a
+/// reference value, the series of log(1 + t) about it for |t| < 0.05 (error < 3e-13).
+class SlowLog {
+ public:
+  double operator()(double h) {
+    const double t = (h - ref_) * inv_ref_;
+    if (!(std::abs(t) < 0.05)) {
+      ref_ = h;
+      inv_ref_ = 1.0 / h;
+      log_ref_ = std::log(h);
+      return log_ref_;
+    }
+    constexpr double c2 = 1.0 / 2, c3 = 1.0 / 3, c4 = 1.0 / 4, c5 = 1.0 / 5, c6 = 1.0 / 6,
+                     c7 = 1.0 / 7, c8 = 1.0 / 8;
+    return log_ref_ +
+           t * (1 - t * (c2 - t * (c3 - t * (c4 - t * (c5 - t * (c6 - t * (c7 - t * c8)))))));
+  }
+
+ private:
+  double ref_ = 0.0, inv_ref_ = std::numeric_limits<double>::quiet_NaN(), log_ref_ = 0.0;
 };
 
 /// Phi(z) given exp(-z^2 / 2) (Abramowitz and Stegun 7.1.26: |error| < 1.5e-7).
@@ -236,40 +274,96 @@ inline double normal_cdf(double z, double exp_half_z2) {
   return z >= 0.0 ? 1.0 - tail : tail;
 }
 
-bool profile_basis(double s, double a, double e1, double e2, double sigma, ProfileBasis& b) {
+/// A pixel of the strip as the profile fit reads it: its position from each limb's
+/// centre (normalised), across and along coordinates (px), grey level.
+struct FitPixel {
+  double r1x, r1y, r2x, r2y;
+  double s, a, grey;
+  int index;  ///< in the strip
+};
+
+/// The limb lines of one evaluation: normals, offsets (normalised); `f` px per unit.
+struct Limbs {
+  Eigen::Vector2d n1, n2;
+  double o1 = 0.0, o2 = 0.0, f = 0.0;
+};
+
+/// Per-pixel intermediate values of profile_basis().
+struct BasisScratch {
+  std::vector<double> e1, e2, h, za, zb, ea, eb;
+};
+
+/// The basis of the pixels px[todo[j]], j < count, into out[todo[j]]; false if the rod is
+/// too blurred for the model at one of them (sigma > 2 half-widths). In stages over the
+/// pixels, each loop short enough for the processor to overlap the pixels' latencies.
+bool profile_basis(const FitPixel* px, const int* todo, int count, const Limbs& L, const Blur& blur,
+                   BasisScratch& w, ProfileBasis* out) {
   constexpr double kInvSqrt2Pi = 0.3989422804014327;
-  const double h = 0.5 * (e1 - e2), centre = 0.5 * (e1 + e2);
-  if (!(h > 0.25) || sigma > DomeTable::kKappaMax * h) return false;
-  const double za = (e2 - s) / sigma, zb = (e1 - s) / sigma;
-  const double ea = std::exp(-0.5 * za * za), eb = std::exp(-0.5 * zb * zb);
-  const double pa = kInvSqrt2Pi * ea, pb = kInvSqrt2Pi * eb;
-  const double M0 = normal_cdf(zb, eb) - normal_cdf(za, ea);
-  const double M1 = pa - pb;  // int z^k phi(z), z in [za, zb]
-  b.v[0] = 1.0;
-  b.v[1] = s;
-  b.v[2] = a;
-  b.v[3] = M0;
-  b.v[4] = s * M0 + sigma * M1;
-  b.v[6] = a * M0;
-  const double g1 = pb / sigma, g2 = pa / sigma, d1 = s - e1, d2 = e2 - s;
-  const double is2 = 1.0 / (sigma * sigma);
-  const double P1[2] = {1.0, e1}, P2[2] = {1.0, e2}, D[2] = {0.0, 1.0};
-  for (int k = 0; k < 2; ++k) {
-    b.d_e1[k] = P1[k] * g1;
-    b.d_e2[k] = -P2[k] * g2;
-    b.d_sigma[k] = sigma * ((P1[k] * d1 * is2 - D[k]) * g1 + (P2[k] * d2 * is2 + D[k]) * g2);
+  const double sigma = blur.sigma, f = L.f;
+  for (std::vector<double>* v : {&w.e1, &w.e2, &w.h, &w.za, &w.zb, &w.ea, &w.eb})
+    if (v->size() < static_cast<std::size_t>(count)) v->resize(static_cast<std::size_t>(count));
+  double *e1 = w.e1.data(), *e2 = w.e2.data(), *h = w.h.data(), *za = w.za.data(),
+         *zb = w.zb.data(), *ea = w.ea.data(), *eb = w.eb.data();
+  // The limbs at e2 < e1 (px across), from the signed distances outward of each.
+  bool ok = true;
+  for (int j = 0; j < count; ++j) {
+    const FitPixel& p = px[todo[j]];
+    const double d1 = -f * (L.n1.x() * p.r1x + L.n1.y() * p.r1y - L.o1);
+    const double d2 = -f * (L.n2.x() * p.r2x + L.n2.y() * p.r2y - L.o2);
+    e1[j] = p.s - d1;
+    e2[j] = p.s + d2;
+    h[j] = 0.5 * (e1[j] - e2[j]);
+    ok = ok && h[j] > 0.25 && !(sigma > DomeTable::kKappaMax * h[j]);
+    za[j] = (e2[j] - p.s) * blur.inv;
+    zb[j] = (e1[j] - p.s) * blur.inv;
   }
-  const double u = (s - centre) / h, kappa = std::max(sigma / h, DomeTable::kKappaMin);
-  double dome, dome_u, dome_kappa;
-  DomeTable::get().eval(u, kappa, dome, dome_u, dome_kappa);
-  b.v[5] = h * dome;
-  const double d_centre = -dome_u, d_h = dome - u * dome_u - kappa * dome_kappa;
-  b.d_e1[2] = 0.5 * (d_centre + d_h);
-  b.d_e2[2] = 0.5 * (d_centre - d_h);
-  b.d_sigma[2] = dome_kappa;
-  b.d_e1[3] = a * b.d_e1[0];
-  b.d_e2[3] = a * b.d_e2[0];
-  b.d_sigma[3] = a * b.d_sigma[0];
+  if (!ok) return false;
+  for (int j = 0; j < count; ++j) {
+    ea[j] = std::exp(-0.5 * za[j] * za[j]);
+    eb[j] = std::exp(-0.5 * zb[j] * zb[j]);
+  }
+  // The box 1 and t (P = 1, e; D = 0, 1).
+  const double is2 = blur.inv * blur.inv;
+  for (int j = 0; j < count; ++j) {
+    const FitPixel& p = px[todo[j]];
+    ProfileBasis& b = out[todo[j]];
+    const double pa = kInvSqrt2Pi * ea[j], pb = kInvSqrt2Pi * eb[j];
+    const double M0 = normal_cdf(zb[j], eb[j]) - normal_cdf(za[j], ea[j]);
+    const double M1 = pa - pb;  // int z^k phi(z), z in [za, zb]
+    b.v[0] = M0;
+    b.v[1] = p.s * M0 + sigma * M1;
+    b.v[3] = p.a * M0;
+    const double g1 = pb * blur.inv, g2 = pa * blur.inv, d1 = p.s - e1[j], d2 = e2[j] - p.s;
+    b.d_e1[0] = g1;
+    b.d_e2[0] = -g2;
+    b.d_sigma[0] = sigma * (d1 * is2 * g1 + d2 * is2 * g2);
+    b.d_e1[1] = e1[j] * g1;
+    b.d_e2[1] = -e2[j] * g2;
+    b.d_sigma[1] = sigma * ((e1[j] * d1 * is2 - 1.0) * g1 + (e2[j] * d2 * is2 + 1.0) * g2);
+  }
+  // The dome, kappa = sigma / h (at least kKappaMin): where in the table, then the table.
+  SlowLog log_h;
+  double *u = za, *kappa = zb, *inv_kappa = ea, *log_ratio = eb;  // no longer needed
+  for (int j = 0; j < count; ++j) {
+    const FitPixel& p = px[todo[j]];
+    const double centre = 0.5 * (e1[j] + e2[j]);
+    const double inv_h = 1.0 / h[j], kappa_h = sigma * inv_h;
+    u[j] = (p.s - centre) * inv_h;
+    const bool floored = !(kappa_h >= DomeTable::kKappaMin);
+    kappa[j] = floored ? DomeTable::kKappaMin : kappa_h;
+    inv_kappa[j] = floored ? 1.0 / DomeTable::kKappaMin : h[j] * blur.inv;
+    log_ratio[j] = floored ? 0.0 : std::max(blur.log_ratio - log_h(h[j]), 0.0);
+  }
+  for (int j = 0; j < count; ++j) {
+    ProfileBasis& b = out[todo[j]];
+    double dome, dome_u, dome_kappa;
+    blur.dome.eval(u[j], log_ratio[j], inv_kappa[j], dome, dome_u, dome_kappa);
+    b.v[2] = h[j] * dome;
+    const double d_centre = -dome_u, d_h = dome - u[j] * dome_u - kappa[j] * dome_kappa;
+    b.d_e1[2] = 0.5 * (d_centre + d_h);
+    b.d_e2[2] = 0.5 * (d_centre - d_h);
+    b.d_sigma[2] = dome_kappa;
+  }
   return true;
 }
 
@@ -304,118 +398,303 @@ std::optional<ProfileFit> fit_profile(const std::vector<StripPixel>& pixels, int
   using Mat5 = Eigen::Matrix<double, 5, 5>;
   using Vec7 = Eigen::Matrix<double, 7, 1>;
   using Mat7 = Eigen::Matrix<double, 7, 7>;
+  using Mat75 = Eigen::Matrix<double, 7, 5>;
   const LineFit* lines[2] = {&l1, &l2};
   const auto n_of = [&](int j, double angle) -> Eigen::Vector2d {
     return Eigen::Rotation2Dd(angle) * lines[j]->n;
   };
+  // The pixels grouped by chunk, all of them and every 4th (the first stage), with the
+  // sums of the basis terms that do not move with the fit (1, s, a).
+  using Pixel = FitPixel;
+  struct Set {
+    std::vector<Pixel> px;
+    std::vector<int> begin;  ///< of each chunk in px, and the end
+    std::vector<Eigen::Matrix3d> A0;
+    std::vector<Eigen::Vector3d> b0;
+    std::vector<ProfileBasis> basis;  ///< of the last evaluation
+  };
+  // Per-pixel storage, kept from one call to the next (this thread's).
+  struct Workspace {
+    Set coarse, full;
+    std::vector<int> order, from_coarse;
+    std::vector<double> residual, moved, coarse_residual;
+    std::vector<Vec5> jacobian, coarse_jacobian;
+    std::vector<Mat75> K;
+    std::vector<int> todo;
+    BasisScratch scratch;
+  };
+  thread_local Workspace ws;
+  const auto at_least = [](auto& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);
+  };
+  std::vector<int>& order = ws.order;
+  order.resize(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) order[i] = static_cast<int>(i);
+  const auto by_chunk = [&](int i, int j) { return pixels[i].chunk < pixels[j].chunk; };
+  if (!std::is_sorted(order.begin(), order.end(), by_chunk))
+    std::stable_sort(order.begin(), order.end(), by_chunk);
+  const auto make_set = [&](Set& set, int stride) {
+    set.px.clear();
+    set.begin.assign(static_cast<std::size_t>(chunks) + 1, 0);
+    set.A0.resize(static_cast<std::size_t>(chunks));
+    set.b0.resize(static_cast<std::size_t>(chunks));
+    for (const int i : order) {
+      if (i % stride != 0) continue;
+      const StripPixel& p = pixels[static_cast<std::size_t>(i)];
+      set.px.push_back({p.x.x() - l1.centre.x(), p.x.y() - l1.centre.y(), p.x.x() - l2.centre.x(),
+                        p.x.y() - l2.centre.y(), p.s, p.a, p.grey, i});
+      ++set.begin[static_cast<std::size_t>(p.chunk) + 1];
+    }
+    for (int k = 0; k < chunks; ++k) {
+      set.begin[k + 1] += set.begin[k];
+      double s = 0, a = 0, ss = 0, sa = 0, aa = 0, g = 0, gs = 0, ga = 0;
+      for (int i = set.begin[k]; i < set.begin[k + 1]; ++i) {
+        const Pixel& p = set.px[i];
+        s += p.s;
+        a += p.a;
+        ss += p.s * p.s;
+        sa += p.s * p.a;
+        aa += p.a * p.a;
+        g += p.grey;
+        gs += p.grey * p.s;
+        ga += p.grey * p.a;
+      }
+      set.A0[k] << set.begin[k + 1] - set.begin[k], s, a, s, ss, sa, a, sa, aa;
+      set.b0[k] << g, gs, ga;
+    }
+    at_least(set.basis, set.px.size());
+  };
+  Set &coarse = ws.coarse, &full = ws.full;
+  make_set(coarse, 4);
+  make_set(full, 1);
+  const std::size_t n = full.px.size();
+  // The full set's evaluation takes the coarse one's pixels from its last evaluation
+  // when at the same point.
+  std::vector<int>& from_coarse = ws.from_coarse;
+  from_coarse.assign(n, -1);
+  {
+    std::vector<int>& where = ws.order;  // no longer needed as the order
+    for (std::size_t i = 0; i < n; ++i) where[full.px[i].index] = static_cast<int>(i);
+    for (std::size_t i = 0; i < coarse.px.size(); ++i)
+      from_coarse[where[coarse.px[i].index]] = static_cast<int>(i);
+  }
+  bool coarse_done = false;  // coarse.basis holds all of coarse_g's
+  Vec5 coarse_g;
+  // Of the last evaluation on all pixels (in `full` order): residuals, the Jacobian
+  // of the model in the geometric parameters, and per chunk A_ll^-1 A_lg.
+  at_least(ws.residual, n);
+  at_least(ws.moved, n);
+  at_least(ws.jacobian, n);
+  at_least(ws.coarse_residual, coarse.px.size());
+  at_least(ws.coarse_jacobian, coarse.px.size());
+  at_least(ws.K, static_cast<std::size_t>(chunks));
+  double* residual = ws.residual.data();
+  Vec5* jacobian = ws.jacobian.data();
+  Mat75* K = ws.K.data();
+
   struct State {
     Vec5 g;  ///< offset_1, angle_1, offset_2, angle_2 (normalised, rad), sigma (px)
     double cost = 0.0;
     Mat5 S;  ///< Schur complement of the geometric block
     Vec5 rhs;
     bool ok = false;
+    bool complete = false;  ///< every pixel evaluated
   };
-  std::vector<ProfileBasis> basis(pixels.size());
-  std::vector<double> residual(pixels.size(), 0.0);
-  std::vector<double> d_x1(pixels.size()), d_x2(pixels.size());
-  std::vector<Mat7> A_ll(static_cast<std::size_t>(chunks));
-  std::vector<Eigen::Matrix<double, 7, 5>> A_lg(A_ll.size());
-  std::vector<Vec7> b_l(A_ll.size()), c(A_ll.size());
-  std::vector<int> count(A_ll.size());
-  const auto evaluate = [&](const Vec5& g, std::size_t stride) {
+  // On all pixels, the residuals go to `res_full`.
+  const auto evaluate = [&](Set& set, const Vec5& g, double* res_full) {
+    const bool keep = &set == &full, reuse = keep && coarse_done && coarse_g == g;
+    double* res = keep ? res_full : ws.coarse_residual.data();
+    Vec5* jac = keep ? jacobian : ws.coarse_jacobian.data();
+    if (!keep) coarse_done = false;
     State st;
     st.g = g;
-    const double sigma = g[4];
-    if (!(sigma > 0.15 && sigma < 6.0)) return st;
+    if (!(g[4] > 0.15 && g[4] < 6.0)) return st;
+    const Blur blur(g[4]);
     const Eigen::Vector2d n1 = n_of(0, g[1]), n2 = n_of(1, g[3]);
+    Limbs limbs;
+    limbs.n1 = n1;
+    limbs.n2 = n2;
+    limbs.o1 = g[0];
+    limbs.o2 = g[2];
+    limbs.f = f;
+    double S[5][5] = {}, rhs[5] = {};
     for (int k = 0; k < chunks; ++k) {
-      A_ll[k].setZero();
-      A_lg[k].setZero();
-      b_l[k].setZero();
-      count[k] = 0;
-    }
-    for (std::size_t i = 0; i < pixels.size(); i += stride) {
-      const StripPixel& p = pixels[i];
-      // Signed distances (px) outward of each limb, and the limbs' across coordinates.
-      const Eigen::Vector2d r1 = p.x - l1.centre, r2 = p.x - l2.centre;
-      const double d1 = -f * (n1.dot(r1) - g[0]), d2 = -f * (n2.dot(r2) - g[2]);
-      if (!profile_basis(p.s, p.a, p.s - d1, p.s + d2, sigma, basis[i])) return st;
-      d_x1[i] = -f * Eigen::Vector2d(-n1.y(), n1.x()).dot(r1);  // d d1 / d angle_1
-      d_x2[i] = -f * Eigen::Vector2d(-n2.y(), n2.x()).dot(r2);
-      const Eigen::Map<const Vec7> v(basis[i].v);
-      A_ll[p.chunk].noalias() += v * v.transpose();
-      b_l[p.chunk] += p.grey * v;
-      ++count[p.chunk];
-    }
-    for (int k = 0; k < chunks; ++k) {
-      if (count[k] == 0) {
-        c[k].setZero();
+      const int first = set.begin[k], end = set.begin[k + 1];
+      if (first == end) {
+        K[k].setZero();
         continue;
       }
-      c[k] = A_ll[k].ldlt().solve(b_l[k]);
-      if (!c[k].allFinite()) return st;
-    }
-    Mat5 A_gg = Mat5::Zero();
-    st.rhs.setZero();
-    for (std::size_t i = 0; i < pixels.size(); i += stride) {
-      const StripPixel& p = pixels[i];
-      const ProfileBasis& b = basis[i];
-      const Vec7& ck = c[p.chunk];
-      const Eigen::Map<const Vec7> v(b.v);
-      const double r = p.grey - v.dot(ck);
-      residual[i] = r;
-      st.cost += r * r;
-      double dI_e1 = 0, dI_e2 = 0, dI_s = 0;
-      for (int k = 0; k < 4; ++k) {
-        dI_e1 += ck[3 + k] * b.d_e1[k];
-        dI_e2 += ck[3 + k] * b.d_e2[k];
-        dI_s += ck[3 + k] * b.d_sigma[k];
+      // The linear photometric parameters: A_ll c = b_l, the fixed terms' part known.
+      std::vector<int>& todo = ws.todo;
+      todo.clear();
+      for (int i = first; i < end; ++i) {
+        if (reuse && from_coarse[i] >= 0)
+          set.basis[i] = coarse.basis[from_coarse[i]];
+        else
+          todo.push_back(i);
       }
-      // e1 = s - d1, e2 = s + d2; d d_j / d offset_j = f.
-      const double dI_d1 = -dI_e1, dI_d2 = dI_e2;
-      Vec5 J;
-      J << dI_d1 * f, dI_d1 * d_x1[i], dI_d2 * f, dI_d2 * d_x2[i], dI_s;
-      A_gg.noalias() += J * J.transpose();
-      st.rhs += r * J;
-      A_lg[p.chunk] += v * J.transpose();
+      if (!profile_basis(set.px.data(), todo.data(), static_cast<int>(todo.size()), limbs, blur,
+                         ws.scratch, set.basis.data()))
+        return st;
+      double A[4][7] = {}, b[4] = {};
+      for (int i = first; i < end; ++i) {
+        const Pixel& p = set.px[i];
+        const ProfileBasis& bs = set.basis[i];
+        const double v[7] = {1.0, p.s, p.a, bs.v[0], bs.v[1], bs.v[2], bs.v[3]};
+        for (int r = 0; r < 4; ++r) {
+          for (int j = 0; j < 7; ++j) A[r][j] += bs.v[r] * v[j];
+          b[r] += p.grey * bs.v[r];
+        }
+      }
+      Mat7 A_ll;  // lower triangle
+      A_ll.topLeftCorner<3, 3>() = set.A0[k];
+      Vec7 b_l;
+      b_l.head<3>() = set.b0[k];
+      for (int r = 0; r < 4; ++r) {
+        for (int j = 0; j <= 3 + r; ++j) A_ll(3 + r, j) = A[r][j];
+        b_l[3 + r] = b[r];
+      }
+      const Eigen::LDLT<Mat7, Eigen::Lower> ldlt(A_ll);
+      const Vec7 c = ldlt.solve(b_l);
+      if (!c.allFinite()) return st;
+      // Residuals and the Jacobian, then their sums (apart, as above).
+      for (int i = first; i < end; ++i) {
+        const Pixel& p = set.px[i];
+        const ProfileBasis& bs = set.basis[i];
+        const double r = p.grey - (c[0] + c[1] * p.s + c[2] * p.a + c[3] * bs.v[0] +
+                                   c[4] * bs.v[1] + c[5] * bs.v[2] + c[6] * bs.v[3]);
+        double dI_e1 = c[6] * p.a * bs.d_e1[0], dI_e2 = c[6] * p.a * bs.d_e2[0],
+               dI_s = c[6] * p.a * bs.d_sigma[0];
+        for (int m = 0; m < 3; ++m) {
+          dI_e1 += c[3 + m] * bs.d_e1[m];
+          dI_e2 += c[3 + m] * bs.d_e2[m];
+          dI_s += c[3 + m] * bs.d_sigma[m];
+        }
+        // e1 = s - d1, e2 = s + d2; d d_j / d offset_j = f, d d_j / d angle_j = d_x_j.
+        const double d_x1 = -f * (n1.x() * p.r1y - n1.y() * p.r1x);
+        const double d_x2 = -f * (n2.x() * p.r2y - n2.y() * p.r2x);
+        const double dI_d1 = -dI_e1, dI_d2 = dI_e2;
+        res[i] = r;
+        jac[i] << dI_d1 * f, dI_d1 * d_x1, dI_d2 * f, dI_d2 * d_x2, dI_s;
+      }
+      double A_lg[7][5] = {};
+      for (int i = first; i < end; ++i) {
+        const Pixel& p = set.px[i];
+        const ProfileBasis& bs = set.basis[i];
+        const double r = res[i];
+        const double* J = jac[i].data();
+        st.cost += r * r;
+        for (int q = 0; q < 5; ++q) {
+          for (int j = 0; j <= q; ++j) S[q][j] += J[q] * J[j];
+          rhs[q] += r * J[q];
+        }
+        const double v[7] = {1.0, p.s, p.a, bs.v[0], bs.v[1], bs.v[2], bs.v[3]};
+        for (int m = 0; m < 7; ++m)
+          for (int q = 0; q < 5; ++q) A_lg[m][q] += v[m] * J[q];
+      }
+      const Mat75 A_lg_k =
+          Eigen::Map<const Eigen::Matrix<double, 7, 5, Eigen::RowMajor>>(&A_lg[0][0]);
+      K[k] = ldlt.solve(A_lg_k);
+      const Mat5 schur = A_lg_k.transpose() * K[k];
+      for (int q = 0; q < 5; ++q)
+        for (int j = 0; j <= q; ++j) S[q][j] -= schur(q, j);
     }
-    st.S = A_gg;
-    for (int k = 0; k < chunks; ++k)
-      if (count[k] > 0) st.S -= A_lg[k].transpose() * A_ll[k].ldlt().solve(A_lg[k]);
+    for (int q = 0; q < 5; ++q) {
+      for (int j = 0; j <= q; ++j) st.S(q, j) = st.S(j, q) = S[q][j];
+      st.rhs[q] = rhs[q];
+    }
+    st.complete = true;
     st.ok = st.S.allFinite() && std::isfinite(st.cost);
+    if (!keep) {
+      coarse_done = true;
+      coarse_g = g;
+    }
     return st;
   };
 
   // Converged when no limb end moves by more than `tol` px; first on every 4th pixel.
   double reach = 0.0;  // normalised, from limb 1's centre to the farthest pixel
   for (const StripPixel& p : pixels) reach = std::max(reach, (p.x - l1.centre).norm());
+  const auto small = [&](const Vec5& step, double tol) {
+    return (std::abs(step[0]) + std::abs(step[1]) * reach) * f < tol &&
+           (std::abs(step[2]) + std::abs(step[3]) * reach) * f < tol && std::abs(step[4]) < tol;
+  };
   Vec5 g;
   g << 0.0, 0.0, 0.0, 0.0, sigma0;
-  State best;
-  for (const std::size_t stride : {4, 1}) {
-    const double tol = stride > 1 ? 3e-3 : 1e-3;
-    best = evaluate(g, stride);
-    if (!best.ok) return std::nullopt;
-    double lambda = 1e-3;
-    for (int iteration = 0; iteration < (stride > 1 ? 10 : 1); ++iteration) {
-      Mat5 A = best.S;
-      A.diagonal() *= 1.0 + lambda;
-      const Vec5 step = A.ldlt().solve(best.rhs);
-      if (!step.allFinite()) return std::nullopt;
-      const bool small = (std::abs(step[0]) + std::abs(step[1]) * reach) * f < tol &&
-                         (std::abs(step[2]) + std::abs(step[3]) * reach) * f < tol &&
-                         std::abs(step[4]) < tol;
-      if (small) break;
-      const State next = evaluate(best.g + step, stride);
-      if (next.ok && next.cost <= best.cost) {
-        best = next;
-        lambda = std::max(lambda * 0.1, 1e-6);
-      } else {
-        lambda *= 10.0;
-        if (lambda > 1e4) break;
-      }
+  State best = evaluate(coarse, g, nullptr);
+  if (!best.ok) return std::nullopt;
+  double lambda = 1e-3;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    Mat5 A = best.S;
+    A.diagonal() *= 1.0 + lambda;
+    const Vec5 step = A.ldlt().solve(best.rhs);
+    if (!step.allFinite()) return std::nullopt;
+    if (small(step, 3e-3)) break;
+    const State next = evaluate(coarse, best.g + step, nullptr);
+    if (next.ok && next.cost <= best.cost) {
+      best = next;
+      lambda = std::max(lambda * 0.1, 1e-6);
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e4) break;
     }
-    g = best.g;
+  }
+  // Then one step on all pixels. The first stage has converged to 3e-3 px; a step that
+  // moves no limb end by more than kLinearPx nor the blur by more than kLinearSigma is
+  // one over which the model is linear: its cost and residuals are then the linearised
+  // ones (variable projection: r - J_red step, J_red = J - V A_ll^-1 A_lg), and the Schur
+  // complement (hence the covariance) the one at its start. A longer step is evaluated.
+  constexpr double kLinearPx = 0.05, kLinearSigma = 0.01;
+  best = evaluate(full, best.g, residual);
+  if (!best.ok) return std::nullopt;
+  {
+    Mat5 A = best.S;
+    A.diagonal() *= 1.0 + 1e-3;
+    const Vec5 step = A.ldlt().solve(best.rhs);
+    if (!step.allFinite()) return std::nullopt;
+    const Vec5 g1 = best.g + step;
+    if (small(step, 1e-3)) {
+      // converged
+    } else if (small(step, kLinearPx) && std::abs(step[4]) < kLinearSigma) {
+      // The step is taken if the model holds at its end (as evaluate() requires).
+      bool valid = g1[4] > 0.15 && g1[4] < 6.0;
+      const Eigen::Vector2d n1 = n_of(0, g1[1]), n2 = n_of(1, g1[3]);
+      double* moved = ws.moved.data();
+      double cost = 0.0;
+      for (int k = 0; k < chunks && valid; ++k) {
+        const Vec7 Kd = K[k] * step;
+        for (int i = full.begin[k]; i < full.begin[k + 1]; ++i) {
+          const Pixel& p = full.px[i];
+          const ProfileBasis& bs = full.basis[i];
+          const double d1 = -f * (n1.x() * p.r1x + n1.y() * p.r1y - g1[0]);
+          const double d2 = -f * (n2.x() * p.r2x + n2.y() * p.r2y - g1[2]);
+          const double h = -0.5 * (d1 + d2);
+          if (!(h > 0.25) || g1[4] > DomeTable::kKappaMax * h) {
+            valid = false;
+            break;
+          }
+          const double r = residual[i] - jacobian[i].dot(step) +
+                           (Kd[0] + Kd[1] * p.s + Kd[2] * p.a + Kd[3] * bs.v[0] + Kd[4] * bs.v[1] +
+                            Kd[5] * bs.v[2] + Kd[6] * bs.v[3]);
+          moved[i] = r;
+          cost += r * r;
+        }
+      }
+      if (valid && std::isfinite(cost) && cost <= best.cost) {
+        best.g = g1;
+        best.cost = cost;
+        std::swap(ws.residual, ws.moved);
+        residual = ws.residual.data();
+      }
+    } else {
+      // The residuals of the last complete evaluation, taken or not (for the stations).
+      const State next = evaluate(full, g1, ws.moved.data());
+      if (next.complete) {
+        std::swap(ws.residual, ws.moved);
+        residual = ws.residual.data();
+      }
+      if (next.ok && next.cost <= best.cost) best = next;
+    }
   }
   const int dof = static_cast<int>(pixels.size()) - 5 - 7 * chunks;
   if (dof < 10) return std::nullopt;
@@ -428,7 +707,9 @@ std::optional<ProfileFit> fit_profile(const std::vector<StripPixel>& pixels, int
   fit.cov = cov.topLeftCorner<4, 4>();
   fit.sigma_px = best.g[4];
   fit.pixels = static_cast<int>(pixels.size());
-  fit.residual = std::move(residual);  // of the last evaluation, on every pixel
+  fit.residual.resize(pixels.size());  // in strip order
+  for (std::size_t i = 0; i < n; ++i)
+    fit.residual[static_cast<std::size_t>(full.px[i].index)] = residual[i];
   for (int j = 0; j < 2; ++j) {
     LineFit& l = fit.limb[j];
     l = *lines[j];
@@ -657,7 +938,8 @@ class LegsObserver final : public pmcal::Observer {
           const double den = gm - 2.0 * best_g + gp;
           const double offset = den < 0 ? 0.5 * (gm - gp) / den : 0.0;
           const Eigen::Vector2d edge = *pixel + (best - inward + offset) * normal;
-          edges[j].push_back(c.camera.normalised(edge));
+          edges[j].push_back(pinhole ? Eigen::Vector2d((K_inv * edge.homogeneous()).hnormalized())
+                                     : c.camera.normalised(edge));
           brighter_inside += profile[best - 1] > profile[best + 1] ? 1 : -1;
           edge_pixels.push_back(edge);
         }
@@ -690,6 +972,7 @@ class LegsObserver final : public pmcal::Observer {
         const double spacing_px = length_px / samples;
         std::vector<StripPixel> strip;
         std::vector<int> chunk_count((samples + kStationsPerChunk - 1) / kStationsPerChunk, 0);
+        std::vector<double> chunk_along(chunk_count.size(), 0.0);
         for (int i = 0; i < samples; ++i) {
           if (!usable[static_cast<std::size_t>(i)] ||
               !usable[static_cast<std::size_t>(samples + i)])
@@ -721,9 +1004,26 @@ class LegsObserver final : public pmcal::Observer {
           const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - half - band)));
           const int y1 =
               std::min(c.camera.height - 1, static_cast<int>(std::ceil(centre.y() + half + band)));
+          const double lo = -0.5 * width - beyond[1], hi = 0.5 * width + beyond[0];
           for (int y = y0; y <= y1; ++y) {
             const uchar* row = grey.ptr<uchar>(y);
-            for (int x = x0; x <= x1; ++x) {
+            // The columns where the band along and the span across meet this row (a pixel
+            // wider: the test below decides).
+            double from = x0, to = x1;
+            const double dy = y - centre.y();
+            const auto narrow = [&](double slope, double offset, double min, double max) {
+              if (std::abs(slope) < 1e-6) return;
+              double p = centre.x() + (min - offset) / slope,
+                     q = centre.x() + (max - offset) / slope;
+              if (p > q) std::swap(p, q);
+              from = std::max(from, p - 1.0);
+              to = std::min(to, q + 1.0);
+            };
+            narrow(along.x(), along.y() * dy, -band, band);
+            narrow(across.x(), across.y() * dy, lo, hi);
+            if (from > to) continue;
+            const int xa = static_cast<int>(std::floor(from)), xb = static_cast<int>(std::ceil(to));
+            for (int x = xa; x <= xb; ++x) {
               const Eigen::Vector2d d(x - centre.x(), y - centre.y());
               const double a = along.dot(d);
               const double c_across = across.dot(d);  // toward limb 0
@@ -742,6 +1042,7 @@ class LegsObserver final : public pmcal::Observer {
               px.chunk = i / kStationsPerChunk;
               px.station = i;
               ++chunk_count[static_cast<std::size_t>(px.chunk)];
+              chunk_along[static_cast<std::size_t>(px.chunk)] += px.a;
               strip.push_back(px);
             }
           }
@@ -751,19 +1052,17 @@ class LegsObserver final : public pmcal::Observer {
         int chunks = 0;
         for (std::size_t k = 0; k < chunk_count.size(); ++k)
           if (chunk_count[k] >= kMinChunkPixels) chunk_id[k] = chunks++;
-        std::erase_if(strip, [&](const StripPixel& px) {
-          return chunk_id[static_cast<std::size_t>(px.chunk)] < 0;
-        });
-        std::vector<double> chunk_along(static_cast<std::size_t>(chunks), 0.0);
-        for (StripPixel& px : strip) {
-          px.chunk = chunk_id[static_cast<std::size_t>(px.chunk)];
-          chunk_along[static_cast<std::size_t>(px.chunk)] += px.a;
+        // `a` from its chunk's mean.
+        std::size_t kept = 0;
+        for (const StripPixel& px : strip) {
+          const auto k = static_cast<std::size_t>(px.chunk);
+          if (chunk_id[k] < 0) continue;
+          StripPixel& q = strip[kept++];
+          q = px;
+          q.a -= chunk_along[k] / chunk_count[k];
+          q.chunk = chunk_id[k];
         }
-        std::vector<int> in_chunk(static_cast<std::size_t>(chunks), 0);
-        for (const StripPixel& px : strip) ++in_chunk[static_cast<std::size_t>(px.chunk)];
-        for (StripPixel& px : strip)
-          px.a -= chunk_along[static_cast<std::size_t>(px.chunk)] /
-                  in_chunk[static_cast<std::size_t>(px.chunk)];
+        strip.resize(kept);
         std::optional<ProfileFit> profile =
             chunks > 0 ? fit_profile(strip, chunks, *fits[0], *fits[1], f, sigma_guess)
                        : std::nullopt;

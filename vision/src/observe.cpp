@@ -257,7 +257,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
   context.board = board;
   context.time_budget_s = options.time_budget_s;
   std::vector<std::vector<std::string>> missing(samples.size());
-  // Runs `observers` on the images `which` (all when empty).
+  // Runs `observers` on the images `which` (all when it is empty).
   const auto run = [&](const std::vector<std::shared_ptr<const Observer>>& observers,
                        const std::vector<int>& which = {}) {
     const int count = which.empty() ? n : static_cast<int>(which.size());
@@ -295,7 +295,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
         context.setup.reset();  // the rest searched in the whole frame
       }
     }
-    run(first, rest);
+    if (!rest.empty()) run(first, rest);
     context.setup.reset();
   }
 

@@ -112,7 +112,7 @@ TEST_CASE("board pose within its reported standard deviations") {
   CHECK(checked == 4);
 }
 
-TEST_CASE("board pose: the full covariance holds, and a board seen in one corner is refused") {
+TEST_CASE("board pose: the full covariance holds, near a predicted pose too, and a board seen in one corner is refused") {
   // The default experiment's ChArUco board on its mast: the error's chi-square under the
   // full covariance, over 6 degrees of freedom, averaged over poses.
   const auto board = load_observer(loader(), "board");
@@ -133,6 +133,21 @@ TEST_CASE("board pose: the full covariance holds, and a board seen in one corner
         log_so3(sample.board->X_CT.linear() * r.X_CT.linear().transpose());
     chi2 += e.dot(sample.board->covariance->ldlt().solve(e)) / 6;
     ++n;
+    // With a camera pose (4 mm and 3 mrad off) the board is looked for near its prediction
+    // (detect_board_near): the same corners, so the same pose, to a hundredth of its sd.
+    ObserverContext posed = context_of(s, true);
+    posed.setup->X_CB.pretranslate(Eigen::Vector3d(0.003, 0.0, -0.0025));
+    posed.setup->X_CB.prerotate(Eigen::AngleAxisd(0.003, Eigen::Vector3d::UnitY()));
+    const Eigen::Isometry3d X_CT_predicted =
+        posed.setup->X_CB * s.model->end_effector(s.xi, s.model->dkm(s.xi, s.q)) * s.setup.X_ET;
+    REQUIRE(detect_board_near(r.image, s.board, s.camera, X_CT_predicted));  // not the fallback
+    Sample near = sample_of(s);
+    board->observe(posed, r.image, near, nullptr);
+    REQUIRE(near.board);
+    Eigen::Matrix<double, 6, 1> d;
+    d << near.board->X_CT.translation() - sample.board->X_CT.translation(),
+        log_so3(near.board->X_CT.linear() * sample.board->X_CT.linear().transpose());
+    CHECK(std::sqrt(d.dot(sample.board->covariance->ldlt().solve(d))) < 0.01);
     if (k > 0) continue;
     // The same image with the board painted over beyond x_T = 0.175 m or y_T = 0.125 m:
     // 12 corners are left, a quarter of the corner area, leaving the tilt to one corner.

@@ -567,6 +567,7 @@ std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const Board
   const bool chessboard = spec.type == BoardSpec::Type::kChessboard;
   if (is_uniform(grey)) return std::nullopt;
   const int nx = chessboard ? spec.cols : spec.cols - 1, ny = chessboard ? spec.rows : spec.rows - 1;
+  const std::vector<Eigen::Vector3d> corners_T = spec.corners();
   std::vector<cv::Point2f> predicted;
   const auto seen_at = [&](const Eigen::Vector3d& p_T) -> std::optional<cv::Point2f> {
     const Eigen::Vector3d p_C = X_CT_predicted * p_T;
@@ -575,7 +576,7 @@ std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const Board
     if (!px || !px->allFinite()) return std::nullopt;
     return cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));
   };
-  for (const Eigen::Vector3d& p_T : spec.corners()) {
+  for (const Eigen::Vector3d& p_T : corners_T) {
     const auto p = seen_at(p_T);
     if (!p) return std::nullopt;
     predicted.push_back(*p);
@@ -583,11 +584,13 @@ std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const Board
   const float spacing = min_spacing(predicted, nx, ny);
   if (!(spacing > 3.0f)) return std::nullopt;
   // The printed board's outline, and the window searched: its box and a square or more.
-  const Eigen::Vector2d tl = spec.top_left_T(), size = spec.size();
+  const Eigen::Vector2d tl = spec.top_left_T(), br = tl + spec.size();
+  const std::array<Eigen::Vector3d, 4> outline_T = {
+      Eigen::Vector3d(tl.x(), tl.y(), 0.0), Eigen::Vector3d(br.x(), tl.y(), 0.0),
+      Eigen::Vector3d(br.x(), br.y(), 0.0), Eigen::Vector3d(tl.x(), br.y(), 0.0)};
   std::vector<cv::Point2f> outline;
-  for (int k = 0; k < 4; ++k) {
-    const auto p = seen_at(Eigen::Vector3d(tl.x() + ((k == 1 || k == 2) ? size.x() : 0.0),
-                                           tl.y() + (k >= 2 ? size.y() : 0.0), 0.0));
+  for (const Eigen::Vector3d& p_T : outline_T) {
+    const auto p = seen_at(p_T);
     if (!p) return std::nullopt;
     outline.push_back(*p);
   }
@@ -614,24 +617,22 @@ std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const Board
       widest = std::max(widest, static_cast<float>(cv::norm(
                                     predicted[static_cast<std::size_t>(r * nx + c + 1)] -
                                     predicted[static_cast<std::size_t>(r * nx + c)])));
-  const double ppm = std::min(2.0 * widest / spec.square, 2000.0 / std::max(size.x(), size.y()));
+  const double ppm =
+      std::min(2.0 * widest / spec.square, 2000.0 / std::max(br.x() - tl.x(), br.y() - tl.y()));
   const cv::Mat board = board_image(spec, ppm);
   std::vector<cv::Point2f> from, to = predicted;
-  const auto board_pixel = [&](double x_T, double y_T) {
-    return cv::Point2f(static_cast<float>((x_T - tl.x()) * ppm - 0.5),
-                       static_cast<float>((y_T - tl.y()) * ppm - 0.5));
+  const auto board_pixel = [&](const Eigen::Vector3d& p_T) {
+    return cv::Point2f(static_cast<float>((p_T.x() - tl.x()) * ppm - 0.5),
+                       static_cast<float>((p_T.y() - tl.y()) * ppm - 0.5));
   };
-  for (const Eigen::Vector3d& p_T : spec.corners()) from.push_back(board_pixel(p_T.x(), p_T.y()));
-  for (int k = 0; k < 4; ++k) {
-    from.push_back(board_pixel(tl.x() + ((k == 1 || k == 2) ? size.x() : 0.0),
-                               tl.y() + (k >= 2 ? size.y() : 0.0)));
-    to.push_back(outline[static_cast<std::size_t>(k)]);
-  }
+  for (const Eigen::Vector3d& p_T : corners_T) from.push_back(board_pixel(p_T));
+  for (const Eigen::Vector3d& p_T : outline_T) from.push_back(board_pixel(p_T));
+  to.insert(to.end(), outline.begin(), outline.end());
   const cv::Mat H = cv::findHomography(from, to, 0);
   if (H.empty()) return std::nullopt;
   // The centres of the four squares around each corner, as predicted.
   std::vector<cv::Point2f> square_centres;
-  for (const Eigen::Vector3d& p_T : spec.corners())
+  for (const Eigen::Vector3d& p_T : corners_T)
     for (int k = 0; k < 4; ++k) {
       const double dx = (k & 1) ? 0.5 : -0.5, dy = (k & 2) ? 0.5 : -0.5;
       const auto p = seen_at(p_T + spec.square * Eigen::Vector3d(dx, dy, 0.0));

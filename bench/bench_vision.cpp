@@ -96,13 +96,15 @@ void BM_RejectFrameWithoutBoard(benchmark::State& state) { run(state, false, &Fr
 void BM_RejectNoiseFrame(benchmark::State& state) { run(state, false, &Frame::noise); }
 void BM_RejectUniformFrame(benchmark::State& state) { run(state, false, &Frame::uniform); }
 
-// {pose known, board}
-#define PMCAL_BOARD_ARGS ->Args({1, 0})->Args({0, 0})->Args({1, 1})->Args({0, 1})
-BENCHMARK(BM_BoardObserver) PMCAL_BOARD_ARGS->Unit(benchmark::kMillisecond);
+/// {pose known, board}: both boards, with the camera pose and without.
+void board_args(benchmark::internal::Benchmark* b) {
+  b->Args({1, 0})->Args({0, 0})->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_BoardObserver)->Apply(board_args);
 BENCHMARK(BM_LegsObserver)->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RejectFrameWithoutBoard) PMCAL_BOARD_ARGS->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RejectNoiseFrame) PMCAL_BOARD_ARGS->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RejectUniformFrame) PMCAL_BOARD_ARGS->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RejectFrameWithoutBoard)->Apply(board_args);
+BENCHMARK(BM_RejectNoiseFrame)->Apply(board_args);
+BENCHMARK(BM_RejectUniformFrame)->Apply(board_args);
 
 }  // namespace
 

@@ -328,7 +328,7 @@ constexpr double kMatchMargin = 0.1;
 std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSpec& spec,
                                               const cv::Mat& board, double pixels_per_metre,
                                               const cv::Mat& H, const cv::Rect& box, int reach,
-                                              std::vector<cv::Point2f> predicted,
+                                              const std::vector<cv::Point2f>& predicted,
                                               const std::vector<cv::Point2f>& square_centres,
                                               float spacing) {
   // The template: the board's predicted image over the part of its box that leaves room
@@ -355,8 +355,8 @@ std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSp
   if (!(best >= kMinMatch && best - second >= kMatchMargin)) return std::nullopt;
   const cv::Point2f shift(static_cast<float>(at.x - reach), static_cast<float>(at.y - reach));
 
-  std::vector<cv::Point2f> start = predicted;
-  for (cv::Point2f& p : start) p += shift;
+  std::vector<cv::Point2f> start;
+  for (const cv::Point2f& p : predicted) start.push_back(p + shift);
   std::vector<cv::Point2f> g = start;
   refine(grey, g, spacing);
   // Each corner where a corner of the squares is: near its start, and with the four
@@ -639,7 +639,7 @@ std::optional<BoardDetection> detect_board_near(const cv::Mat& grey, const Board
       if (!p) return std::nullopt;
       square_centres.push_back(*p);
     }
-  auto det = chessboard_near(grey, spec, board, ppm, H, box, reach, std::move(predicted),
+  auto det = chessboard_near(grey, spec, board, ppm, H, box, reach, predicted,
                              square_centres, spacing);
   if (!det || seconds_since(t0) > time_budget_s) return std::nullopt;
   return det;

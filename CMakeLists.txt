@@ -35,10 +35,13 @@ find_package(urdfdom REQUIRED)
 find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 
 include(cmake/pmcalPlugin.cmake)
+# The mechanism template for out-of-tree plugins, installed as a starting point.
+install(DIRECTORY examples/out_of_tree/template DESTINATION ${CMAKE_INSTALL_DATADIR}/pmcal)
 
-add_subdirectory(framework)
-add_subdirectory(plugins)
-add_subdirectory(identifiers)
+add_subdirectory(core)
+add_subdirectory(loader)
+add_subdirectory(urdf)
+add_subdirectory(identification)
 add_subdirectory(vision)
 add_subdirectory(observers)
 add_subdirectory(experiment)

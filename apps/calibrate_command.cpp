@@ -4,12 +4,12 @@
 #include <fmt/ranges.h>
 
 #include "commands.hpp"
-#include "pmcal/calibrate.hpp"
-#include "pmcal/dataset.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/legs_four_step.hpp"
-#include "pmcal/urdf.hpp"
+#include "pmcal/identification/calibrate.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/identification/legs_four_step.hpp"
+#include "pmcal/urdf/urdf.hpp"
 
 namespace pmcal::cli {
 

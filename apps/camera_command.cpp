@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "pmcal/board.hpp"
-#include "pmcal/camera.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 
 namespace pmcal::cli {
 

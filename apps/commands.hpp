@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "pmcal/loader.hpp"
+#include "pmcal/loader/loader.hpp"
 
 namespace pmcal::cli {
 

@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "pmcal/csv.hpp"
-#include "pmcal/error.hpp"
+#include "pmcal/core/csv.hpp"
+#include "pmcal/core/error.hpp"
 
 namespace pmcal::cli {
 

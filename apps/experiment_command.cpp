@@ -7,8 +7,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/experiment.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/experiment/experiment.hpp"
 
 namespace pmcal::cli {
 

@@ -6,12 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "pmcal/csv.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/identify.hpp"
-#include "pmcal/error_term.hpp"
-#include "pmcal/jacobian_method.hpp"
-#include "pmcal/simulate.hpp"
+#include "pmcal/core/csv.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/identification/identify.hpp"
+#include "pmcal/identification/error_term.hpp"
+#include "pmcal/identification/jacobian_method.hpp"
+#include "pmcal/identification/simulate.hpp"
 
 namespace pmcal::cli {
 

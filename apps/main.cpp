@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "pmcal/error.hpp"
+#include "pmcal/core/error.hpp"
 
 #ifndef PMCAL_VERSION
 #define PMCAL_VERSION "unknown"

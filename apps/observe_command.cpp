@@ -8,11 +8,11 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "pmcal/board.hpp"
-#include "pmcal/camera.hpp"
-#include "pmcal/dataset.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/observe.hpp"
+#include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/vision/observe.hpp"
 
 namespace pmcal::cli {
 

@@ -7,11 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
-#include "pmcal/csv.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/renderer.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/core/csv.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/vision/renderer.hpp"
+#include "pmcal/vision/scene_file.hpp"
 
 namespace pmcal::cli {
 

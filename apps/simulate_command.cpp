@@ -7,9 +7,9 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/session.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/experiment/session.hpp"
 
 namespace pmcal::cli {
 

@@ -4,8 +4,8 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/urdf.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/urdf/urdf.hpp"
 
 namespace pmcal::cli {
 

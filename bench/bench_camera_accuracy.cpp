@@ -26,9 +26,9 @@
 #include <random>
 #include <vector>
 
-#include "pmcal/board.hpp"
-#include "pmcal/camera.hpp"
-#include "pmcal/renderer.hpp"
+#include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera.hpp"
+#include "pmcal/vision/renderer.hpp"
 
 namespace {
 

@@ -5,9 +5,9 @@
 
 #include "gough_kernel.hpp"
 #include "i4_scenario.hpp"
-#include "pmcal/frame_terms.hpp"
-#include "pmcal/identify.hpp"
-#include "pmcal/jacobian_method.hpp"
+#include "pmcal/identification/frame_terms.hpp"
+#include "pmcal/identification/identify.hpp"
+#include "pmcal/identification/jacobian_method.hpp"
 
 namespace {
 

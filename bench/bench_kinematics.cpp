@@ -19,7 +19,7 @@
 #include "gough_kernel.hpp"
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/mechanism.hpp"
+#include "pmcal/core/mechanism.hpp"
 
 namespace {
 

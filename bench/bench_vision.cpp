@@ -10,9 +10,9 @@
 #include <benchmark/benchmark.h>
 
 #include "i4_kernel.hpp"
-#include "pmcal/observer.hpp"
-#include "pmcal/renderer.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/vision/observer.hpp"
+#include "pmcal/vision/renderer.hpp"
+#include "pmcal/vision/scene_file.hpp"
 
 namespace {
 

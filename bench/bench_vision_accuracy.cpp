@@ -23,9 +23,9 @@
 #include <vector>
 
 #include "i4_kernel.hpp"
-#include "pmcal/observer.hpp"
-#include "pmcal/renderer.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/vision/observer.hpp"
+#include "pmcal/vision/renderer.hpp"
+#include "pmcal/vision/scene_file.hpp"
 
 int main(int argc, char** argv) {
   const int poses = argc > 1 ? std::atoi(argv[1]) : 8;

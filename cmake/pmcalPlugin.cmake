@@ -6,7 +6,7 @@ function(pmcal_add_plugin kind name)
   cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIRECTORY;INSTALL_DESTINATION" "SOURCES" ${ARGN})
   set(target pmcal_${kind}_${name})
   add_library(${target} MODULE ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE pmcal::framework)
+  target_link_libraries(${target} PRIVATE pmcal::core)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   if(ARG_OUTPUT_DIRECTORY)

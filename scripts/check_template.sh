@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Builds plugins/template against an installed pmcal and checks that the installed
+# Builds examples/out_of_tree/template against an installed pmcal and checks that the installed
 # `pmcal` finds and runs the plugin.
 #   scripts/check_template.sh [install prefix, default /tmp/pmcal-install]
 set -euo pipefail
 
 prefix=$(realpath "${1:-/tmp/pmcal-install}")
-template=$(cd "$(dirname "${BASH_SOURCE[0]}")/../plugins/template" && pwd)
+template=$(cd "$(dirname "${BASH_SOURCE[0]}")/../examples/out_of_tree/template" && pwd)
 pmcal="$prefix/bin/pmcal"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -9,7 +9,7 @@ target_link_libraries(pmcal_test_main PUBLIC Catch2::Catch2)
 function(pmcal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE pmcal_test_main pmcal::framework pmcal::plugins ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE pmcal_test_main pmcal::core pmcal::loader ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     PMCAL_TEST_PLUGIN_DIR="${PMCAL_PLUGIN_OUTPUT_DIR}"
     PMCAL_TEST_BROKEN_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/broken_plugins"
@@ -31,7 +31,7 @@ add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_m
   pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
 add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 pmcal_add_test(test_urdf SOURCES test_urdf.cpp
-  LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4 urdfdom::urdfdom_model)
+  LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4 pmcal::urdf urdfdom::urdfdom_model)
 add_dependencies(test_urdf pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 pmcal_add_test(test_jacobian_method SOURCES test_jacobian_method.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
@@ -49,7 +49,7 @@ add_dependencies(test_generality pmcal_identifier_jacobian pmcal_identifier_ikm 
 pmcal_add_test(test_legs_four_step SOURCES test_legs_four_step.cpp LIBS pmcal::identification pmcal::kernel_i4 pmcal::kernel_h4)
 pmcal_add_test(test_camera SOURCES test_camera.cpp LIBS pmcal::vision pmcal::kernel_i4)
 add_dependencies(test_camera pmcal)
-pmcal_add_test(test_observers SOURCES test_observers.cpp LIBS pmcal::vision pmcal::kernel_i4)
+pmcal_add_test(test_observers SOURCES test_observers.cpp LIBS pmcal::vision pmcal::identification pmcal::kernel_i4)
 add_dependencies(test_observers pmcal pmcal_mechanism_i4 pmcal_observer_board pmcal_observer_legs)
 pmcal_add_test(test_render SOURCES test_render.cpp LIBS pmcal::vision pmcal::kernel_i4 pmcal::kernel_h4
   pmcal::kernel_gough)

@@ -12,7 +12,7 @@
 
 #include <fmt/format.h>
 
-#include "pmcal/io.hpp"
+#include "pmcal/core/io.hpp"
 
 namespace pmcal::testing {
 

@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "pmcal/identifiability.hpp"
-#include "pmcal/parameters.hpp"
+#include "pmcal/identification/identifiability.hpp"
+#include "pmcal/core/parameters.hpp"
 
 namespace pmcal::testing {
 

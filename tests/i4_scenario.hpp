@@ -5,8 +5,8 @@
 #include <random>
 
 #include "i4_kernel.hpp"
-#include "pmcal/identify.hpp"
-#include "pmcal/simulate.hpp"
+#include "pmcal/identification/identify.hpp"
+#include "pmcal/identification/simulate.hpp"
 
 namespace pmcal::testing {
 

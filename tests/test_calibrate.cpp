@@ -6,10 +6,10 @@
 #include <fmt/format.h>
 
 #include "i4_scenario.hpp"
-#include "pmcal/calibrate.hpp"
-#include "pmcal/dataset.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/legs_four_step.hpp"
+#include "pmcal/identification/calibrate.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/identification/legs_four_step.hpp"
 #include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 

@@ -15,12 +15,12 @@
 
 #include "cli_helpers.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/board.hpp"
-#include "pmcal/camera.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/renderer.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/vision/renderer.hpp"
+#include "pmcal/vision/scene_file.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;

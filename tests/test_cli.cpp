@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "pmcal/csv.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/core/csv.hpp"
+#include "pmcal/core/io.hpp"
 #include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 

@@ -6,9 +6,9 @@
 #include <map>
 
 #include "i4_kernel.hpp"
-#include "pmcal/dataset.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;

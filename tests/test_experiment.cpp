@@ -11,9 +11,9 @@
 
 #include "cli_helpers.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/dataset.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/session.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/experiment/session.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;

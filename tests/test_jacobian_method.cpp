@@ -2,9 +2,9 @@
 #include <random>
 
 #include "i4_scenario.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/identify.hpp"
-#include "pmcal/jacobian_method.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/identification/identify.hpp"
+#include "pmcal/identification/jacobian_method.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::MatrixXd;

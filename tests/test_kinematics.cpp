@@ -7,7 +7,7 @@
 #include "gough_kernel.hpp"
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/error.hpp"
+#include "pmcal/core/error.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::MatrixXd;
@@ -127,7 +127,7 @@ TEST_CASE("I4 rods have length L, a parallelogram's rods are parallel", "[kinema
       CHECK(u0.cross(u1).norm() < 1e-12);
       CHECK(rods[2 * leg].leg == leg);
     }
-    // Legs 1 and 3 lean forward, 2 and 4 backward (design/i4-model.md).
+    // Legs 1 and 3 lean forward, 2 and 4 backward (docs/mechanisms/i4.md).
     CHECK(rods[0].B.x() - rods[0].A.x() > 0);
     CHECK(rods[2].B.x() - rods[2].A.x() < 0);
     CHECK(rods[4].B.x() - rods[4].A.x() > 0);

@@ -5,8 +5,8 @@
 
 #include "h4_kernel.hpp"
 #include "i4_scenario.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/legs_four_step.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/identification/legs_four_step.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::VectorXd;

@@ -4,9 +4,9 @@
 #include <unistd.h>
 
 #include "i4_kernel.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/parameters.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/core/parameters.hpp"
 #include "pmcal_catch.hpp"
 
 using pmcal::InputError;

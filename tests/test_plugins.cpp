@@ -7,8 +7,8 @@
 
 #include <fmt/format.h>
 
-#include "pmcal/error.hpp"
-#include "pmcal/loader.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/loader/loader.hpp"
 // Header-only kernel, to compare a loaded model with the same model built in-process.
 #include "i4_kernel.hpp"
 #include "pmcal_catch.hpp"

@@ -14,9 +14,9 @@
 #include "gough_kernel.hpp"
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/renderer.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/vision/renderer.hpp"
+#include "pmcal/vision/scene_file.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;

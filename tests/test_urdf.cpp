@@ -15,9 +15,9 @@
 #include "gough_kernel.hpp"
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/urdf.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/urdf/urdf.hpp"
 #include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "i4_kernel.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/validation.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/identification/validation.hpp"
 #include "pmcal_catch.hpp"
 
 using pmcal::Sample;

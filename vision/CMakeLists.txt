@@ -12,7 +12,7 @@ target_include_directories(pmcal_vision PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pmcal_vision
-  PUBLIC pmcal::framework pmcal::plugins pmcal::identification ${OpenCV_LIBS}
+  PUBLIC pmcal::core pmcal::loader ${OpenCV_LIBS}
   PUBLIC yaml-cpp)
 target_include_directories(pmcal_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(pmcal_vision PROPERTIES

@@ -1,4 +1,4 @@
-#include "pmcal/experiment.hpp"
+#include "pmcal/experiment/experiment.hpp"
 
 #include <ceres/version.h>
 #include <fmt/format.h>
@@ -14,13 +14,13 @@
 #include <opencv2/core/version.hpp>
 #include <thread>
 
-#include "pmcal/calibrate.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/error_term.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/legs_four_step.hpp"
-#include "pmcal/observe.hpp"
-#include "pmcal/so3.hpp"
+#include "pmcal/identification/calibrate.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/identification/error_term.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/identification/legs_four_step.hpp"
+#include "pmcal/vision/observe.hpp"
+#include "pmcal/core/so3.hpp"
 #include "report.hpp"
 #include "yaml_fields.hpp"
 

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <map>
 
-#include "pmcal/io.hpp"
+#include "pmcal/core/io.hpp"
 
 #ifndef PMCAL_INSTALL_DATADIR
 #define PMCAL_INSTALL_DATADIR ""

@@ -1,4 +1,4 @@
-#include "pmcal/session.hpp"
+#include "pmcal/experiment/session.hpp"
 
 #include <fmt/format.h>
 
@@ -10,11 +10,11 @@
 #include <random>
 #include <thread>
 
-#include "pmcal/dataset.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/legs_four_step.hpp"
-#include "pmcal/scene_file.hpp"
+#include "pmcal/identification/dataset.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/identification/legs_four_step.hpp"
+#include "pmcal/vision/scene_file.hpp"
 #include "yaml_fields.hpp"
 
 namespace pmcal {

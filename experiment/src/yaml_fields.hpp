@@ -8,7 +8,7 @@
 #include <set>
 #include <string>
 
-#include "pmcal/error.hpp"
+#include "pmcal/core/error.hpp"
 
 namespace pmcal::internal {
 

@@ -11,7 +11,7 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
-#include "pmcal/kernel_model.hpp"
+#include "pmcal/core/kernel_model.hpp"
 
 namespace pmcal::gough {
 

@@ -17,7 +17,7 @@
 
 #include <fmt/format.h>
 
-#include "pmcal/kernel_model.hpp"
+#include "pmcal/core/kernel_model.hpp"
 
 namespace pmcal::h4 {
 

@@ -1,5 +1,5 @@
 // The I4 (Krut et al. 2003) as modelled in docs/mechanisms/i4.md, after
-// Renaud et al. 2004, section II, with the errata of design/i4-model.md.
+// Renaud et al. 2004, section II, with the errata of docs/mechanisms/i4.md.
 //
 // Base frame R_B: x_B along the actuators, z_B up, origin centred between the two
 // actuator lines. Pose X = (X, Y, Z, T): the position of E and the plate-part
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "pmcal/kernel_model.hpp"
+#include "pmcal/core/kernel_model.hpp"
 
 namespace pmcal::i4 {
 
@@ -25,7 +25,7 @@ struct I4Kernel {
   static std::string Name() { return "i4"; }
   static std::vector<std::string> PoseNames() { return {"X", "Y", "Z", "T"}; }
   static std::vector<ParameterInfo> Parameters() {
-    // Nominal values: the a priori set of Table I, split as in design/i4-model.md.
+    // Nominal values: the a priori set of Table I, split as in docs/mechanisms/i4.md.
     return {
         {"H", 0.400, "m", "half distance between the two actuator lines", false, 0.0},
         {"q02", 1.4232, "m", "encoder offset of actuator 2 (q01 = 0)"},
@@ -46,7 +46,7 @@ struct I4Kernel {
     return box;
   }
 
-  // Joint centres on the platform (design/i4-model.md):
+  // Joint centres on the platform (docs/mechanisms/i4.md):
   //   B_1 = (X - S + T, Y - D, Z)   B_2 = (X + S + T, Y - D, Z)
   //   B_3 = (X - S - T, Y + D, Z)   B_4 = (X + S - T, Y + D, Z)
   // and on the actuators A_i = (q_i + q0_i, -+H, 0).
@@ -204,7 +204,7 @@ struct I4Kernel {
     xi[ROD_SPACING] = g.legs[0].rod_spacing;
   }
 
-  /// Eq. (5), with the Z line that inverts the IKM (design/i4-model.md).
+  /// Eq. (5), with the Z line that inverts the IKM (docs/mechanisms/i4.md, Errata).
   static const char* Dkm(const double* xi, const double* q, const double*, double* X) {
     const double hd = xi[H] - xi[D];
     if (std::abs(hd) < 1e-12) return "H - D is zero: the model is degenerate";

@@ -9,9 +9,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "pmcal/error.hpp"
-#include "pmcal/observer.hpp"
-#include "pmcal/so3.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/vision/observer.hpp"
+#include "pmcal/core/so3.hpp"
 
 namespace {
 

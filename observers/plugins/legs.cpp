@@ -15,9 +15,9 @@
 #include <optional>
 #include <vector>
 
-#include "pmcal/error.hpp"
-#include "pmcal/observer.hpp"
-#include "pmcal/so3.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/vision/observer.hpp"
+#include "pmcal/core/so3.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@ set(broken noentry noinfo badsize badabi badapi nofactory throws nullfactory mis
 add_custom_target(broken_plugins)
 foreach(name ${broken} ok)
   add_library(pmcal_broken_${name} MODULE ${name}.cpp)
-  target_link_libraries(pmcal_broken_${name} PRIVATE pmcal::framework)
+  target_link_libraries(pmcal_broken_${name} PRIVATE pmcal::core)
   set_target_properties(pmcal_broken_${name} PROPERTIES
     PREFIX "" OUTPUT_NAME pmcal_mechanism_${name}
     LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"

@@ -1,5 +1,5 @@
 // Broken: built against another plugin ABI.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

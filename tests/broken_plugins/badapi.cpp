@@ -1,5 +1,5 @@
 // Broken: needs a newer plugin API than the host's.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

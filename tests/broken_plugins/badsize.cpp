@@ -1,5 +1,5 @@
 // Broken: wrong info_size, as from a pmcal whose PluginInfo grew.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

@@ -1,5 +1,5 @@
 // Broken: the file is pmcal_mechanism_misnamed.so, but its info declares "other".
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

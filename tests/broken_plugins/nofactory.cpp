@@ -1,5 +1,5 @@
 // Broken: its info has no factory.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

@@ -1,4 +1,4 @@
 // Broken: the entry point returns no info.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 PMCAL_PLUGIN_EXPORT const pmcal::PluginInfo* pmcal_plugin_entry() { return nullptr; }

@@ -1,5 +1,5 @@
 // Broken: the factory returns no object.
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

@@ -1,6 +1,6 @@
 // Broken: the factory throws an InputError.
-#include "pmcal/error.hpp"
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/plugin.hpp"
 
 using namespace pmcal;
 

@@ -1,4 +1,4 @@
-#include "pmcal/board.hpp"
+#include "pmcal/vision/board.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,8 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 
 namespace pmcal {
 

@@ -1,4 +1,4 @@
-#include "pmcal/camera.hpp"
+#include "pmcal/vision/camera.hpp"
 
 #include <Eigen/LU>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <string>
 
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 
 namespace pmcal {
 

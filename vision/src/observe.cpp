@@ -1,4 +1,4 @@
-#include "pmcal/observe.hpp"
+#include "pmcal/vision/observe.hpp"
 
 #include <fmt/format.h>
 
@@ -13,11 +13,11 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
-#include "pmcal/error.hpp"
-#include "pmcal/frame_terms.hpp"
-#include "pmcal/io.hpp"
-#include "pmcal/observer.hpp"
-#include "pmcal/so3.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/camera_pose.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/vision/observer.hpp"
+#include "pmcal/core/so3.hpp"
 
 namespace fs = std::filesystem;
 
@@ -87,58 +87,6 @@ double limb_score(const MechanismModel& model, const Eigen::VectorXd& xi, const 
     }
   }
   return count > 0 ? sum / count : 0.0;
-}
-
-/// Refines initial_setup's estimate (from positions only) with the board rotations
-/// too: Gauss-Newton on X_CT_k = X_CB X_BE_k X_ET, residuals in mm and mrad,
-/// minimum-norm steps (a shared rotation axis leaves one direction free).
-Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup setup,
-                   const std::vector<const Sample*>& with_boards) {
-  std::vector<Eigen::Isometry3d> X_BE;
-  for (const Sample* s : with_boards) X_BE.push_back(model.end_effector(xi, model.dkm(xi, s->q)));
-  const auto n = static_cast<Eigen::Index>(with_boards.size());
-  const auto at = [&](const Setup& base, const Eigen::Matrix<double, 12, 1>& d) {
-    Setup s = base;
-    s.X_CB.linear() = exp_so3(d.segment<3>(0)) * base.X_CB.linear();
-    s.X_CB.translation() += d.segment<3>(3);
-    s.X_ET.linear() = exp_so3(d.segment<3>(6)) * base.X_ET.linear();
-    s.X_ET.translation() += d.segment<3>(9);
-    return s;
-  };
-  const auto residuals = [&](const Setup& s) {
-    Eigen::VectorXd r(6 * n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Eigen::Isometry3d X = s.X_CB * X_BE[static_cast<std::size_t>(k)] * s.X_ET;
-      const Eigen::Isometry3d& M = with_boards[static_cast<std::size_t>(k)]->board->X_CT;
-      r.segment<3>(6 * k) = 1e3 * (X.translation() - M.translation());
-      const Eigen::AngleAxisd e(Eigen::Matrix3d(X.linear() * M.linear().transpose()));
-      r.segment<3>(6 * k + 3) = 1e3 * e.angle() * e.axis();
-    }
-    return r;
-  };
-  for (int iteration = 0; iteration < 30; ++iteration) {
-    const Eigen::VectorXd r0 = residuals(setup);
-    Eigen::MatrixXd J(6 * n, 12);
-    for (int i = 0; i < 12; ++i) {
-      Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();
-      d[i] = 1e-7;
-      J.col(i) = (residuals(at(setup, d)) - r0) / 1e-7;
-    }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    svd.setThreshold(1e-8);
-    Eigen::Matrix<double, 12, 1> step = -svd.solve(r0);
-    // Halve the step until the cost drops.
-    bool better = false;
-    for (int h = 0; h < 10 && !better; ++h, step /= 2) {
-      const Setup next = at(setup, step);
-      if (residuals(next).squaredNorm() < r0.squaredNorm()) {
-        setup = next;
-        better = true;
-      }
-    }
-    if (!better || step.norm() < 1e-12) break;
-  }
-  return setup;
 }
 
 /// Board poses locate the camera only up to a shift along a rotation axis that every

@@ -1,6 +1,6 @@
-#include "pmcal/observer.hpp"
+#include "pmcal/vision/observer.hpp"
 
-#include "pmcal/error.hpp"
+#include "pmcal/core/error.hpp"
 
 namespace pmcal {
 

@@ -1,6 +1,6 @@
 // The synthetic camera (renderer.hpp): every pixel sample is a ray through the exact
 // lens model (CameraModel::normalised), cast against the rods and the board.
-#include "pmcal/renderer.hpp"
+#include "pmcal/vision/renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <optional>
 #include <random>
 
-#include "pmcal/error.hpp"
+#include "pmcal/core/error.hpp"
 
 namespace pmcal {
 

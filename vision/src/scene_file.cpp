@@ -1,5 +1,5 @@
 // Scene files (scene_file.hpp, docs/rendering.md).
-#include "pmcal/scene_file.hpp"
+#include "pmcal/vision/scene_file.hpp"
 
 #include <fmt/format.h>
 
@@ -7,9 +7,9 @@
 #include <limits>
 #include <map>
 
-#include "pmcal/csv.hpp"
-#include "pmcal/error.hpp"
-#include "pmcal/io.hpp"
+#include "pmcal/core/csv.hpp"
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 
 namespace pmcal {
 

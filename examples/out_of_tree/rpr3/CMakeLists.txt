@@ -6,6 +6,6 @@ project(pmcal_rpr3 VERSION 0.1.0 LANGUAGES CXX)
 
 find_package(pmcal REQUIRED)
 
-# Builds pmcal_mechanism_rpr3.so, linked to pmcal::framework.
+# Builds pmcal_mechanism_rpr3.so, linked to pmcal::core.
 pmcal_add_plugin(mechanism rpr3 SOURCES rpr3.cpp
                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} NO_INSTALL)

@@ -19,8 +19,8 @@
 
 #include <fmt/format.h>
 
-#include "pmcal/kernel_model.hpp"
-#include "pmcal/plugin.hpp"
+#include "pmcal/core/kernel_model.hpp"
+#include "pmcal/core/plugin.hpp"
 
 namespace rpr3 {
 

@@ -1,0 +1,134 @@
+// The runtime interface of a mechanism model: what identifiers, observers and
+// the command line see. Double only; exact derivatives are returned as matrices.
+// Mechanisms do not implement it by hand: they write a templated kernel and wrap
+// it in KernelModel (kernel_model.hpp), which provides the derivatives.
+#pragma once
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "pmcal/core/parameters.hpp"
+#include "pmcal/core/plugin_object.hpp"
+#include "pmcal/core/urdf_geometry.hpp"
+
+namespace pmcal {
+
+/// One rod of a leg: a cylinder between two joint centres, both in the base frame R_B.
+/// A parallelogram leg is two rods with the same `leg`.
+struct Rod {
+  int leg = 0;            ///< 0-based index of the leg (and of its actuator)
+  Eigen::Vector3d A;      ///< base-side joint centre, in R_B
+  Eigen::Vector3d B;      ///< platform-side joint centre, in R_B
+  double radius = 0.0;    ///< cylinder radius
+};
+
+/// Exact derivatives of a rod's two ends; rows 0-2 are A, rows 3-5 are B.
+struct RodJacobians {
+  Eigen::MatrixXd dAB_dxi;  ///< 6 x num_parameters
+  Eigen::MatrixXd dAB_dX;   ///< 6 x pose_dim
+};
+
+/// An axis-aligned box of pose coordinates: where a user would command the robot.
+/// Not every pose of the box need be reachable; ikm() says which are.
+struct PoseBox {
+  Eigen::VectorXd lower, upper;
+};
+
+/// Kinematic model of a parallel mechanism with n actuators and an m-coordinate pose X.
+///
+/// All functions take the geometry xi (ParameterSet::values(), in parameter_info()
+/// order). Poses outside the workspace throw WorkspaceError; wrong sizes or
+/// non-finite inputs throw InputError. Derivative outputs are filled when non-null.
+class MechanismModel : public PluginObject {
+ public:
+  ~MechanismModel() override;
+
+  virtual const std::string& name() const = 0;
+  virtual int num_actuators() const = 0;
+  virtual int pose_dim() const = 0;
+  virtual const std::vector<std::string>& pose_names() const = 0;
+  virtual const std::vector<ParameterInfo>& parameter_info() const = 0;
+  virtual PoseBox workspace_box() const = 0;
+  /// Actuator stroke [lower, upper] for each joint (+-inf where unlimited).
+  virtual PoseBox joint_limits() const = 0;
+
+  /// Inverse kinematics q = IKM(xi, X); dq_dxi is n x p.
+  virtual Eigen::VectorXd ikm(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                              Eigen::MatrixXd* dq_dxi = nullptr) const = 0;
+
+  /// Direct kinematics X = DKM(xi, q): closed form where the mechanism has one,
+  /// otherwise Newton from `X_seed` (the workspace centre if null). dX_dxi is m x p,
+  /// from the implicit function theorem at the solution.
+  virtual Eigen::VectorXd dkm(const Eigen::VectorXd& xi, const Eigen::VectorXd& q,
+                              const Eigen::VectorXd* X_seed = nullptr,
+                              Eigen::MatrixXd* dX_dxi = nullptr) const = 0;
+
+  /// Inverse-kinematic Jacobian J = dq/dX (n x m) at pose X. Its derivatives are
+  /// given for vec(J) in row-major order (entry (i, j) is row i * m + j):
+  /// dJ_dxi is (n m) x p, dJ_dX is (n m) x m.
+  virtual Eigen::MatrixXd jacobian(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                                   Eigen::MatrixXd* dJ_dxi = nullptr,
+                                   Eigen::MatrixXd* dJ_dX = nullptr) const = 0;
+
+  /// The rods of every leg at pose X, with their ends' derivatives.
+  virtual std::vector<Rod> legs(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                                std::vector<RodJacobians>* jacobians = nullptr) const = 0;
+
+  /// X_BE: pose of the end-effector frame E in the base frame B.
+  /// dtwist_dX (6 x m) and dtwist_dxi (6 x p) are the derivatives of its twist
+  /// (dp, dw) for the perturbation p <- p + dp, R <- exp([dw]x) R.
+  virtual Eigen::Isometry3d end_effector(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
+                                         Eigen::MatrixXd* dtwist_dX = nullptr,
+                                         Eigen::MatrixXd* dtwist_dxi = nullptr) const = 0;
+
+  /// X from the end-effector frame X_BE (the inverse of end_effector()), for
+  /// measured frames: components the model cannot produce (an I4's tilt) are
+  /// dropped. dX_dtwist is m x 6 for the perturbation p <- p + dp, R <- exp([dw]x) R
+  /// of X_BE, twist (dp, dw); dX_dxi is m x p.
+  virtual Eigen::VectorXd pose_from_end_effector(const Eigen::VectorXd& xi,
+                                                 const Eigen::Isometry3d& X_BE,
+                                                 Eigen::MatrixXd* dX_dtwist = nullptr,
+                                                 Eigen::MatrixXd* dX_dxi = nullptr) const = 0;
+
+  /// Period of each pose coordinate (0 if not periodic): a full end-effector turn
+  /// (for the I4, 2 pi r_pinion in T). A frame gives X only up to these periods;
+  /// the joint values choose the turn. dperiod_dxi is m x p.
+  virtual Eigen::VectorXd pose_periods(const Eigen::VectorXd& xi,
+                                       Eigen::MatrixXd* dperiod_dxi = nullptr) const = 0;
+
+  /// Whether the mechanism can write its Jacobian from measured leg directions
+  /// alone (what the Jacobian method of Renaud et al. 2004 needs).
+  virtual bool has_jacobian_from_directions() const = 0;
+  /// J from one unit direction u_i per leg, in R_B (for the I4, eq. 4); NaN where the
+  /// directions alone do not determine an entry (the H4's theta column). dJ_du is
+  /// (n m) x (3 n), vec(J) row-major. Throws InputError if the mechanism cannot.
+  virtual Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,
+                                                   const std::vector<Eigen::Vector3d>& u_B,
+                                                   Eigen::MatrixXd* dJ_du = nullptr) const = 0;
+
+  /// Whether the mechanism describes how its geometry maps onto a URDF (docs/urdf.md).
+  /// If it does not, the two functions below throw Error saying so.
+  virtual bool describes_urdf() const = 0;
+  /// The URDF description of geometry xi drawn at pose X (X only moves the parts in E).
+  virtual UrdfGeometry urdf_geometry(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const = 0;
+  /// The geometry a URDF description stands for, each parameter read from one place:
+  /// the inverse of urdf_geometry. It does not check that the rest of the description
+  /// agrees; import_urdf (pmcal/urdf.hpp) does, by describing the result again.
+  virtual Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const = 0;
+
+  /// The nominal geometry, with the default fixed/free flags.
+  ParameterSet nominal() const { return ParameterSet(name(), parameter_info()); }
+};
+
+/// `count` poses drawn uniformly from the workspace box, keeping only those the
+/// IKM reaches with every joint inside its stroke.
+std::vector<Eigen::VectorXd> sample_workspace(const MechanismModel& model,
+                                              const Eigen::VectorXd& xi, int count,
+                                              std::mt19937_64& rng);
+
+}  // namespace pmcal

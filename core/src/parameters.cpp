@@ -1,0 +1,151 @@
+#include "pmcal/core/parameters.hpp"
+
+#include <cmath>
+#include <set>
+
+#include <fmt/ranges.h>
+#include <yaml-cpp/yaml.h>
+
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+
+namespace pmcal {
+
+ParameterSet::ParameterSet(std::string mechanism, std::vector<ParameterInfo> info)
+    : mechanism_(std::move(mechanism)), info_(std::move(info)), values_(info_.size()) {
+  for (std::size_t i = 0; i < info_.size(); ++i) {
+    values_[static_cast<Eigen::Index>(i)] = info_[i].nominal;
+    fixed_.push_back(info_[i].fixed);
+  }
+}
+
+std::optional<std::size_t> ParameterSet::find(std::string_view name) const {
+  for (std::size_t i = 0; i < info_.size(); ++i)
+    if (info_[i].name == name) return i;
+  return std::nullopt;
+}
+
+namespace {
+std::string unknown_parameter(const ParameterSet& set, std::string_view name) {
+  std::vector<std::string> names;
+  for (const auto& p : set.info()) names.push_back(p.name);
+  return fmt::format("mechanism '{}' has no parameter '{}'; its parameters are: {}",
+                     set.mechanism(), name, fmt::join(names, ", "));
+}
+}  // namespace
+
+std::size_t ParameterSet::index(std::string_view name) const {
+  if (auto i = find(name)) return *i;
+  throw InputError(unknown_parameter(*this, name));
+}
+
+void ParameterSet::set(std::string_view name, double value) {
+  values_[static_cast<Eigen::Index>(index(name))] = value;
+}
+
+std::vector<std::size_t> ParameterSet::free_indices() const {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < fixed_.size(); ++i)
+    if (!fixed_[i]) out.push_back(i);
+  return out;
+}
+
+namespace {
+
+std::string where(std::string_view source, const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) return std::string(source);
+  return fmt::format("{}:{}", source, mark.line + 1);
+}
+
+std::vector<std::string> name_list(const YAML::Node& node, std::string_view source,
+                                   std::string_view field) {
+  PMCAL_THROW_UNLESS(node.IsSequence(), InputError, "{}: '{}' must be a list of parameter names",
+                     where(source, node), field);
+  std::vector<std::string> names;
+  for (const auto& item : node) {
+    PMCAL_THROW_UNLESS(item.IsScalar(), InputError, "{}: '{}' must list parameter names",
+                       where(source, item), field);
+    names.push_back(item.as<std::string>());
+  }
+  return names;
+}
+
+}  // namespace
+
+void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view source) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
+  }
+  PMCAL_THROW_UNLESS(doc.IsMap(), InputError,
+                     "{}: a geometry file is a map with 'mechanism' and 'parameters'", source);
+  static const std::set<std::string> kKnownFields = {"mechanism", "parameters", "fixed", "free"};
+  for (const auto& field : doc) {
+    const auto key = field.first.as<std::string>();
+    PMCAL_THROW_UNLESS(kKnownFields.count(key), InputError,
+                       "{}: unknown field '{}' (expected mechanism, parameters, fixed, free)",
+                       where(source, field.first), key);
+  }
+  PMCAL_THROW_UNLESS(doc["mechanism"] && doc["mechanism"].IsScalar(), InputError,
+                     "{}: missing field 'mechanism'", source);
+  const auto mechanism = doc["mechanism"].as<std::string>();
+  PMCAL_THROW_UNLESS(mechanism == mechanism_, InputError,
+                     "{}: geometry is for mechanism '{}', expected '{}'",
+                     where(source, doc["mechanism"]), mechanism, mechanism_);
+
+  Eigen::VectorXd values = values_;
+  std::vector<bool> fixed = fixed_;
+  if (const YAML::Node params = doc["parameters"]) {
+    PMCAL_THROW_UNLESS(params.IsMap(), InputError,
+                       "{}: 'parameters' must be a map of name: value", where(source, params));
+    for (const auto& entry : params) {
+      const auto name = entry.first.as<std::string>();
+      const auto i = find(name);
+      PMCAL_THROW_UNLESS(i.has_value(), InputError, "{}: {}", where(source, entry.first),
+                         unknown_parameter(*this, name));
+      double value = 0.0;
+      const bool is_number = entry.second.IsScalar() && YAML::convert<double>::decode(entry.second, value);
+      PMCAL_THROW_UNLESS(is_number && std::isfinite(value), InputError,
+                         "{}: parameter '{}' must be a finite number, got '{}'",
+                         where(source, entry.second), name,
+                         entry.second.IsScalar() ? entry.second.Scalar() : "a non-scalar");
+      values[static_cast<Eigen::Index>(*i)] = value;
+    }
+  }
+  if (const YAML::Node node = doc["fixed"]) {
+    std::fill(fixed.begin(), fixed.end(), false);
+    for (const auto& name : name_list(node, source, "fixed")) fixed[index(name)] = true;
+  }
+  if (const YAML::Node node = doc["free"])
+    for (const auto& name : name_list(node, source, "free")) fixed[index(name)] = false;
+  values_ = values;
+  fixed_ = fixed;
+}
+
+void ParameterSet::load_yaml(const std::filesystem::path& file) {
+  update_from_yaml(read_text_file(file), file.string());
+}
+
+std::string ParameterSet::to_yaml() const {
+  std::string out = fmt::format("mechanism: {}\nparameters:\n", mechanism_);
+  std::size_t width = 0;
+  for (const auto& p : info_) width = std::max(width, p.name.size());
+  std::vector<std::string> fixed_names;
+  for (std::size_t i = 0; i < info_.size(); ++i) {
+    const std::string value = format_double(values_[static_cast<Eigen::Index>(i)]);
+    out += fmt::format("  {:<{}} {:<24} # {}{}\n", info_[i].name + ":", width + 1, value,
+                       info_[i].unit, info_[i].description.empty() ? "" : ", " + info_[i].description);
+    if (fixed_[i]) fixed_names.push_back(info_[i].name);
+  }
+  out += fmt::format("fixed: [{}]\n", fmt::join(fixed_names, ", "));
+  return out;
+}
+
+void ParameterSet::save_yaml(const std::filesystem::path& file) const {
+  write_file_atomically(file, to_yaml());
+}
+
+}  // namespace pmcal

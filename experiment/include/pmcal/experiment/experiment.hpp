@@ -1,0 +1,72 @@
+// Comparative calibration campaigns (`pmcal experiment`): one simulated session,
+// several methods, Monte Carlo trials over measurement noise, and a report.
+// Trial 0 goes through rendered images and the real observers when the
+// measurement is `images`; the other trials use direct noisy observations with
+// the noise the observers achieved in trial 0. Trials are seeded from the
+// campaign seed and their index only, so results do not depend on threads or shards.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "pmcal/identification/identifiability.hpp"
+#include "pmcal/loader/loader.hpp"
+#include "pmcal/experiment/session.hpp"
+
+namespace pmcal {
+
+struct ExperimentConfig {
+  std::filesystem::path file;  ///< empty for the built-in default
+  std::string text;            ///< the configuration's YAML, kept in results.json
+  SessionSpec session;
+  /// Identifier plugins or mixtures (load_method), `joint`, or `legs4` (I4 only).
+  std::vector<std::string> methods = {"ikm", "legs4", "legs", "jacobian", "joint"};
+  std::string proposed = "jacobian";         ///< the method the ranking compares with the others
+  int trials = 40;                           ///< Monte Carlo trials per noise level
+  std::vector<double> noise_scales = {1.0};  ///< noise levels, as factors of the base noise
+  std::string noise_scaled = "all";          ///< what the factors scale: all, legs or boards
+  bool noise_matched = true;  ///< images: base noise = what the observers achieved in trial 0
+  int image_threads = 0;      ///< observers' and renderer's threads (0: the campaign's)
+};
+
+/// The built-in default: the paper's I4 experiment (docs/experiments.md).
+ExperimentConfig default_experiment(const PluginLoader& loader);
+/// Reads a configuration: the session's fields (parse_session) and methods,
+/// proposed, trials, noise_scales. Every error names the file, line and field,
+/// including unknown methods (whose plugins are loaded here).
+ExperimentConfig read_experiment_config(const PluginLoader& loader,
+                                        const std::filesystem::path& file);
+/// The default configuration's YAML text (what default_experiment() parses).
+const std::string& default_experiment_text();
+
+struct ExperimentOptions {
+  std::filesystem::path report_dir = "experiment-report";
+  std::optional<int> trials;          ///< overrides the configuration's
+  std::optional<std::uint64_t> seed;  ///< overrides the configuration's
+  int threads = 0;                    ///< 0: all cores
+  int shard = 1, shards = 1;          ///< run trials i with i % shards == shard - 1
+  bool keep_images = false;           ///< keep trial 0's dataset in REPORT_DIR/trial0
+  bool progress_bar = false;          ///< redraw a bar (a TTY), else sparse lines
+  std::ostream* log = nullptr;        ///< progress and timings (stderr)
+};
+
+/// Runs the campaign, writes REPORT_DIR (results.json, CSV tables, report.md and,
+/// when python3 and matplotlib are there, PNG plots) and returns the printed tables.
+std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& config,
+                           const ExperimentOptions& options);
+
+/// Merges the results.json of shard runs of one campaign into `out` (the report
+/// of the whole campaign, as an unsharded run would write it) and returns the tables.
+std::string merge_experiments(const std::vector<std::filesystem::path>& shard_dirs,
+                              const std::filesystem::path& out, std::ostream* log = nullptr);
+
+/// The combinations a campaign compares: for the I4, the paper's four (Table I:
+/// L, H - D, S - q02/2, S - (q04 - q03)/2); otherwise those `report` identifies.
+std::vector<Combination> compared_combinations(const std::string& mechanism,
+                                               const IdentifiabilityReport* report);
+
+}  // namespace pmcal

@@ -1,0 +1,84 @@
+// The legs-observation calibration of the I4 in four steps (Renaud et al. 2004,
+// section IV.A.2, after their reference [9]): joint centres from locked
+// actuators, then (q02, q03, q04, H) by eq. (9)-(10), L by eq. (11), S and D.
+// Everything is measured in the camera frame C; no camera pose is estimated.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pmcal/core/mechanism.hpp"
+#include "pmcal/core/observations.hpp"
+#include "pmcal/core/parameters.hpp"
+
+namespace pmcal {
+
+/// Pose-set labels of step 1: actuator i (1-based) locked, the others moving.
+std::string locked_set_name(int actuator);
+
+struct FourStepResult {
+  /// `nominal` with H, q02, q03, q04, S, D and L replaced by the four steps'
+  /// estimates; the other parameters keep their nominal values.
+  ParameterSet geometry;
+  /// The base frame's axes in C: x_B along the actuators (towards increasing q),
+  /// z_B the normal of the plane of the A_i, oriented so that the legs hang below
+  /// it (the plate is at Z < 0), y_B = z_B x x_B.
+  Eigen::Vector3d x_B_C, y_B_C, z_B_C;
+  /// p_CoAi_C at q_i = 0, i = 1..4 (step 1).
+  std::vector<Eigen::Vector3d> A0_C;
+  /// Step 1, per actuator: the locked encoder values and the joint centres A_i
+  /// (midpoints of the two rods' joints) found there, in C.
+  std::vector<std::vector<double>> locked_q;
+  std::vector<std::vector<Eigen::Vector3d>> locked_A_C;
+  /// Step 1: RMS distance (m) of the rod lines to the joint points they should meet.
+  double joint_residual = 0;
+  /// Step 2: RMS of the eq. (9) residuals V_p . V_q|C - V_p . V_q|B at the solution (m^2).
+  double dot_residual = 0;
+  /// Step 3: sqrt(F'_2(L) / (2 (N - 1))), the RMS change of the squared distances
+  /// |B_1 B_2|^2, |B_3 B_4|^2 between consecutive poses (m^2).
+  double L_residual = 0;
+  /// Step 4: standard deviations over the identification poses of the per-pose
+  /// estimates of S and D (m).
+  double S_sd = 0, D_sd = 0;
+  int identification_poses = 0;
+};
+
+/// The four-step legs-only calibration of the I4 (section IV.A.2).
+///
+/// Reads, from `samples`, the sets locked_1 .. locked_4 (step 1: actuator i held
+/// at an encoder value while the end-effector moves, at two or more locked values,
+/// grouped by the samples' q_i, each with at least 2 poses) and the set
+/// "identification" (steps 3 and 4, at least 2 poses). Every rod observation
+/// must carry its line's moment m_C (its position).
+///
+/// Step 1: each rod of a locked leg pivots about its base-side joint, found as
+/// the least-squares intersection of its lines; A_i is the midpoint of the two
+/// rods' joints; x_B is the mean of the actuators' directions A_i(q) / dq, and
+/// A_i(0) = A_i(q) - q x_B (averaged over the locked values).
+/// Step 2, eq. (9)-(10): q02, q03, q04, H by Gauss-Newton on the six dot products
+/// of V = (O A_2, O A_3, O A_4), O = A_1(0).
+/// Step 3, eq. (11): B_i = A_i(q) + L u_i (u_i the mean direction of the leg's
+/// two rods, A_i from the step-2 model placed in C); L minimises F'_2, a quartic,
+/// exactly (roots of its derivative).
+/// Step 4: S = |B_1 B_2| / 2 = |B_3 B_4| / 2 and 2 D = y_B . (B_3 - B_1) =
+/// y_B . (B_4 - B_2), averaged over the poses.
+///
+/// Throws InputError for a mechanism other than the I4, a missing or too small
+/// set (naming it), a single locked value, lines without position, or lines that
+/// do not determine a point (parallel lines); NumericalError if step 2 or 3 fails.
+FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& nominal,
+                              const std::vector<Sample>& samples);
+
+/// Joint vectors for step 1: `count` poses around X_centre (Y and Z on an
+/// ellipse of +-0.12 m, T varied too) with actuator `actuator` (0-based) held at
+/// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
+/// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,
+/// dq_i/dX = 1, so one step is exact). Throws WorkspaceError if a pose is not
+/// reachable.
+std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
+                                                 const Eigen::VectorXd& xi,
+                                                 const Eigen::VectorXd& X_centre, int actuator,
+                                                 double q_lock_offset, int count);
+
+}  // namespace pmcal

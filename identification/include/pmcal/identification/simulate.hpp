@@ -1,0 +1,47 @@
+// Direct simulation of observations: what an ideal camera at X_CB would measure
+// of a robot of geometry xi, then Gaussian measurement noise. The fast path of
+// Monte Carlo experiments and the test bed of the identifiers.
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "pmcal/core/mechanism.hpp"
+#include "pmcal/core/observations.hpp"
+
+namespace pmcal {
+
+struct NoiseLevels {
+  double board_position = 0.0;  ///< m, per axis
+  double board_angle = 0.0;     ///< rad, per axis
+  double leg_direction = 0.0;   ///< rad, per axis orthogonal to the rod
+  double leg_moment = 0.0;      ///< m: line position at its point nearest the camera, per axis
+};
+
+/// Noise-free observations at encoder values q: the board pose and every rod line.
+/// `sigma` fields are set from `noise` (a floor keeps weights finite at zero noise).
+Sample observe(const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+               const Eigen::VectorXd& q, const std::string& set, const NoiseLevels& noise = {});
+
+/// What the model of geometry xi with setup `setup` predicts for each recorded
+/// sample: the same encoder values, set, rods and standard deviations, noise-free.
+/// Identifiability is analysed on these, where model and data agree exactly.
+std::vector<Sample> predicted_samples(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                      const Setup& setup, const std::vector<const Sample*>& recorded);
+
+/// Adds Gaussian noise of the given levels to a sample's board pose and rod lines.
+void add_noise(Sample& sample, const NoiseLevels& noise, std::mt19937_64& rng);
+
+/// Pose sets for the Jacobian method's base axes: `count` pure end-effector rotations
+/// about X_centre (varying pose coordinate `rotation`) and `count` equal displacements
+/// of every actuator from IKM(X_centre), spanning `stroke` metres.
+std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                          const Eigen::VectorXd& X_centre, int rotation,
+                                          int count);
+std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
+                                                    const Eigen::VectorXd& xi,
+                                                    const Eigen::VectorXd& X_centre,
+                                                    double stroke, int count);
+
+}  // namespace pmcal

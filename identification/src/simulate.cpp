@@ -1,0 +1,110 @@
+#include "pmcal/identification/simulate.hpp"
+
+#include <algorithm>
+
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/so3.hpp"
+
+namespace pmcal {
+
+namespace {
+constexpr double kSigmaFloor = 1e-9;  // weights stay finite for noise-free data
+
+}  // namespace
+
+Sample observe(const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+               const Eigen::VectorXd& q, const std::string& set, const NoiseLevels& noise) {
+  Sample sample;
+  sample.set = set;
+  sample.q = q;
+  const Eigen::VectorXd X = model.dkm(xi, q);
+  BoardObservation board;
+  board.X_CT = setup.X_CB * model.end_effector(xi, X) * setup.X_ET;
+  board.sigma << Eigen::Vector3d::Constant(std::max(noise.board_position, kSigmaFloor)),
+      Eigen::Vector3d::Constant(std::max(noise.board_angle, kSigmaFloor));
+  sample.board = board;
+  const std::vector<Rod> rods = model.legs(xi, X);
+  for (std::size_t k = 0; k < rods.size(); ++k) {
+    const Eigen::Vector3d A_C = setup.X_CB * rods[k].A, B_C = setup.X_CB * rods[k].B;
+    RodObservation rod;
+    rod.rod = static_cast<int>(k);
+    rod.u_C = (B_C - A_C).normalized();
+    rod.m_C = A_C.cross(rod.u_C);
+    rod.sigma_u = std::max(noise.leg_direction, kSigmaFloor);
+    rod.sigma_m = std::max(noise.leg_moment, kSigmaFloor);
+    sample.rods.push_back(rod);
+  }
+  return sample;
+}
+
+std::vector<Sample> predicted_samples(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                      const Setup& setup, const std::vector<const Sample*>& recorded) {
+  std::vector<Sample> out;
+  for (const Sample* s : recorded) {
+    const Sample ideal = observe(model, xi, setup, s->q, s->set);
+    Sample p = *s;
+    if (p.board) p.board->X_CT = ideal.board->X_CT;
+    for (RodObservation& rod : p.rods) {
+      PMCAL_THROW_UNLESS(rod.rod >= 0 && rod.rod < static_cast<int>(ideal.rods.size()), InputError,
+                         "image '{}': rod {} does not exist (mechanism '{}' has {} rods)", s->image,
+                         rod.rod, model.name(), ideal.rods.size());
+      rod.u_C = ideal.rods[rod.rod].u_C;
+      if (rod.m_C) rod.m_C = ideal.rods[rod.rod].m_C;
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void add_noise(Sample& sample, const NoiseLevels& noise, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const auto draw = [&](double sigma) {
+    return Eigen::Vector3d(sigma * gauss(rng), sigma * gauss(rng), sigma * gauss(rng));
+  };
+  if (sample.board) {
+    Eigen::Isometry3d& X_CT = sample.board->X_CT;
+    X_CT.translation() += draw(noise.board_position);
+    X_CT.linear() = exp_so3(draw(noise.board_angle)) * Eigen::Matrix3d(X_CT.linear());
+  }
+  for (RodObservation& rod : sample.rods) {
+    // Move the line's point nearest the camera centre across the line, then tilt
+    // the line about it (the noise model of frame_terms.hpp).
+    const auto across = [&](double sigma) {
+      Eigen::Vector3d v = draw(sigma);
+      return Eigen::Vector3d(v - v.dot(rod.u_C) * rod.u_C);
+    };
+    const Eigen::Vector3d p_C = rod.m_C ? Eigen::Vector3d(rod.u_C.cross(*rod.m_C) + across(noise.leg_moment))
+                                        : Eigen::Vector3d::Zero();
+    rod.u_C = (exp_so3(across(noise.leg_direction)) * rod.u_C).normalized();
+    if (rod.m_C) rod.m_C = p_C.cross(rod.u_C);
+  }
+}
+
+std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                          const Eigen::VectorXd& X_centre, int rotation,
+                                          int count) {
+  const PoseBox box = model.workspace_box();
+  std::vector<Eigen::VectorXd> joints;
+  for (int k = 0; k < count; ++k) {
+    Eigen::VectorXd X = X_centre;
+    const double t = count > 1 ? static_cast<double>(k) / (count - 1) : 0.5;
+    X[rotation] = box.lower[rotation] + t * (box.upper[rotation] - box.lower[rotation]);
+    joints.push_back(model.ikm(xi, X));
+  }
+  return joints;
+}
+
+std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
+                                                    const Eigen::VectorXd& xi,
+                                                    const Eigen::VectorXd& X_centre,
+                                                    double stroke, int count) {
+  const Eigen::VectorXd q0 = model.ikm(xi, X_centre);
+  std::vector<Eigen::VectorXd> joints;
+  for (int k = 0; k < count; ++k) {
+    const double t = count > 1 ? static_cast<double>(k) / (count - 1) - 0.5 : 0.0;
+    joints.push_back(q0 + Eigen::VectorXd::Constant(q0.size(), t * stroke));
+  }
+  return joints;
+}
+
+}  // namespace pmcal

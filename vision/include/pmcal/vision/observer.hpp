@@ -1,0 +1,70 @@
+// An observer, as a plugin: it measures something in one image and adds it to the
+// image's sample. Built in: `board` (board pose by PnP) and `legs` (rod axis lines
+// from the two limb edges of each cylinder, eq. 6-7).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera.hpp"
+#include "pmcal/loader/loader.hpp"
+#include "pmcal/core/mechanism.hpp"
+#include "pmcal/core/observations.hpp"
+#include "pmcal/core/plugin.hpp"
+#include "pmcal/core/observations.hpp"
+
+namespace pmcal {
+
+/// What an observer knows besides the image.
+struct ObserverContext {
+  const MechanismModel* model = nullptr;
+  Eigen::VectorXd xi;  ///< nominal geometry, to predict where the rods are
+  CameraModel camera;
+  BoardSpec board;
+  /// Approximate camera pose and board offset (e.g. initial_setup() on the board
+  /// poses). The legs observer needs it; the board observer does not.
+  std::optional<Setup> setup;
+  double time_budget_s = 0.5;  ///< per image and observer
+};
+
+/// What an observer reports beside the measurements it adds.
+struct ObserverReport {
+  std::vector<std::string> missing;  ///< one line per thing not measured, and why
+};
+
+class Observer : public PluginObject {
+ public:
+  ~Observer() override;
+  virtual std::string name() const = 0;
+  virtual bool needs_setup() const = 0;
+  /// Measures in `grey` (CV_8UC1) of the sample taken at `sample.q`, adding to `sample`
+  /// (board or rods). Draws what it found on `overlay` (CV_8UC3) when not null.
+  /// Not finding something is reported, not thrown; bad input throws InputError.
+  virtual ObserverReport observe(const ObserverContext& context, const cv::Mat& grey,
+                                 Sample& sample, cv::Mat* overlay) const = 0;
+};
+
+/// Throws InputError, naming the sample's image, unless `grey` is an 8-bit grey image
+/// of the camera's size: the check every observer makes first.
+void check_observer_image(const ObserverContext& context, const cv::Mat& grey, const Sample& sample);
+
+/// Loads the observer plugin `name` (file pmcal_observer_<name>.so).
+std::shared_ptr<const Observer> load_observer(const PluginLoader& loader, const std::string& name);
+
+}  // namespace pmcal
+
+/// Exports an observer plugin whose object is `new ObserverType()`.
+#define PMCAL_OBSERVER_PLUGIN(ObserverType, NAME, VERSION, DESCRIPTION)                      \
+  PMCAL_PLUGIN_EXPORT const ::pmcal::PluginInfo* pmcal_plugin_entry() {                      \
+    static const ::pmcal::PluginInfo info{                                                  \
+        sizeof(::pmcal::PluginInfo), alignof(::pmcal::PluginInfo), ::pmcal::kPluginAbiVersion, \
+        ::pmcal::kPluginApiVersion,  ::pmcal::PluginKind::kObserver, NAME, VERSION,            \
+        DESCRIPTION,                                                                        \
+        []() -> ::pmcal::PluginObject* { return static_cast<::pmcal::Observer*>(new ObserverType()); }}; \
+    return &info;                                                                           \
+  }

@@ -17,6 +17,7 @@
 #include "i4_kernel.hpp"
 #include "pmcal/vision/board.hpp"
 #include "pmcal/vision/camera.hpp"
+#include "pmcal/vision/camera_calibration.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/vision/renderer.hpp"
@@ -673,6 +674,46 @@ TEST_CASE("pmcal camera calibrate recovers the intrinsics of distorted views wit
   CHECK(std::sqrt(sum / n) < 2.0);
   CHECK(read_camera(out_ro).distortion[4] == 0.0);
   fs::remove_all(dir);
+}
+
+TEST_CASE("calibrate_camera on images in memory: truth within 3 sd, boardless views skipped") {
+  const CameraModel truth = test_camera({-0.2, 0.05, 0.0, 0.0, 0.0});
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:0.03");
+  const std::vector<std::array<double, 6>> poses = {
+      {0.55, 0.0, 0.0, 0.0, 0.0, 0.0},     {0.5, 0.45, 0.0, 0.1, 0.04, 0.0},
+      {0.5, -0.45, 0.1, -0.1, -0.04, 0.02}, {0.55, 0.0, 0.5, 0.3, 0.0, 0.05},
+      {0.5, 0.1, -0.5, -0.3, 0.03, -0.04}, {0.45, 0.3, 0.3, 1.4, 0.08, 0.06}};
+  RenderOptions options;
+  options.supersampling = 2;
+  options.blur_sigma_px = 0.7;
+  options.noise_sd = 1.0;
+  std::vector<CalibrationView> views;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const auto& p = poses[k];
+    options.seed = 40 + k;
+    views.push_back({fmt::format("view {}", k),
+                     render_board(truth, spec, board_pose(spec, p[0], p[1], p[2], p[3], {p[4], p[5]}),
+                                  options)
+                         .image});
+  }
+  views.push_back({"grey", cv::Mat(truth.height, truth.width, CV_8U, cv::Scalar(90))});
+  const CameraCalibration cal = calibrate_camera(spec, views);
+  REQUIRE(cal.skipped == std::vector<std::string>{"grey"});
+  REQUIRE(cal.stats.views.size() == poses.size());
+  const double want[4] = {truth.K(0, 0), truth.K(1, 1), truth.K(0, 2), truth.K(1, 2)};
+  const double got[4] = {cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2),
+                         cal.camera.K(1, 2)};
+  for (int i = 0; i < 4; ++i) {
+    INFO("intrinsic " << i << ": " << got[i] << " truth " << want[i] << " sd "
+                      << cal.stats.intrinsics_sd[i]);
+    CHECK(std::abs(got[i] - want[i]) < 3 * cal.stats.intrinsics_sd[i]);
+  }
+  // Two usable views are too few; a view of another size is named.
+  const std::vector<CalibrationView> two(views.begin(), views.begin() + 2);
+  CHECK_THROWS_WITH(calibrate_camera(spec, two), Catch::Contains("found in 2 usable images"));
+  std::vector<CalibrationView> mixed(views.begin(), views.begin() + 3);
+  mixed.push_back({"small", cv::Mat(100, 100, CV_8U, cv::Scalar(0))});
+  CHECK_THROWS_WITH(calibrate_camera(spec, mixed), Catch::Contains("image 'small' is 100 x 100"));
 }
 
 TEST_CASE("pmcal camera calibrate refuses bad input and writes nothing") {

@@ -2,6 +2,7 @@
 # observer plugin interface (section III.A.2 of Renaud et al. 2004).
 add_library(pmcal_vision SHARED
   src/camera.cpp
+  src/camera_calibration.cpp
   src/board.cpp
   src/renderer.cpp
   src/scene_file.cpp

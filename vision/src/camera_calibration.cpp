@@ -1,0 +1,135 @@
+#include "pmcal/vision/camera_calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pmcal/core/error.hpp"
+
+namespace pmcal {
+
+namespace {
+
+/// Board corners matched to their pixels, one entry per usable view.
+struct Correspondences {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  std::vector<std::string> views, skipped;
+  cv::Size size;
+};
+
+Correspondences find_corners(const BoardSpec& spec, const std::vector<CalibrationView>& views,
+                             const CameraCalibrationOptions& options) {
+  const std::vector<Eigen::Vector3d> p_T = spec.corners();
+  Correspondences c;
+  for (const CalibrationView& view : views) {
+    if (c.size.empty()) c.size = view.grey.size();
+    PMCAL_THROW_UNLESS(view.grey.size() == c.size, InputError,
+                       "image '{}' is {} x {} pixels, '{}' is {} x {}", view.name, view.grey.cols,
+                       view.grey.rows, views.front().name, c.size.width, c.size.height);
+    const std::optional<BoardDetection> det =
+        detect_board(view.grey, spec, options.detection_budget_s);
+    if (!det || (spec.type == BoardSpec::Type::kCharuco && det->ids.size() < 6)) {
+      c.skipped.push_back(view.name);
+      continue;
+    }
+    if (options.release_object && det->ids.size() != p_T.size()) {
+      c.skipped.push_back(view.name + " (board partly seen)");
+      continue;
+    }
+    std::vector<cv::Point3f> o;
+    std::vector<cv::Point2f> q;
+    for (std::size_t i = 0; i < det->ids.size(); ++i) {
+      const Eigen::Vector3d& p = p_T[static_cast<std::size_t>(det->ids[i])];
+      o.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), 0.0f);
+      q.emplace_back(static_cast<float>(det->pixels[i].x()),
+                     static_cast<float>(det->pixels[i].y()));
+    }
+    c.object.push_back(std::move(o));
+    c.image.push_back(std::move(q));
+    c.views.push_back(view.name);
+  }
+  return c;
+}
+
+}  // namespace
+
+cv::Mat read_grey_image(const std::filesystem::path& file) {
+  PMCAL_THROW_UNLESS(std::filesystem::is_regular_file(file), InputError,
+                     "image '{}' does not exist or is not a file", file.string());
+  cv::Mat image;
+  try {
+    image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    throw InputError(fmt::format("cannot read image '{}': {}", file.string(), e.err));
+  }
+  PMCAL_THROW_UNLESS(!image.empty(), InputError,
+                     "cannot read image '{}': not an image OpenCV can decode, or corrupt",
+                     file.string());
+  return image;
+}
+
+CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<CalibrationView>& views,
+                                   const CameraCalibrationOptions& options) {
+  const Correspondences c = find_corners(spec, views, options);
+  PMCAL_THROW_UNLESS(c.views.size() >= 3, InputError,
+                     "board '{}' found in {} usable images; camera calibration needs at least 3",
+                     spec.text(), c.views.size());
+  const int flags = options.fix_k3 ? cv::CALIB_FIX_K3 : 0;
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
+  cv::Mat K, D, sd_intrinsics, sd_extrinsics, per_view, sd_object;
+  std::vector<cv::Mat> rvecs, tvecs;
+  std::vector<cv::Point3f> new_object;
+  double rms = 0;
+  try {
+    if (options.release_object) {
+      // The board's geometry identified with the camera (Strobl and Hirzinger's method):
+      // corner (0, 0) and the last corner of the first row stay fixed, setting the scale.
+      const int fixed = spec.type == BoardSpec::Type::kChessboard ? spec.cols - 1 : spec.cols - 2;
+      rms = cv::calibrateCameraRO(c.object, c.image, c.size, fixed, K, D, rvecs, tvecs, new_object,
+                                  sd_intrinsics, sd_extrinsics, sd_object, per_view, flags,
+                                  criteria);
+    } else {
+      rms = cv::calibrateCamera(c.object, c.image, c.size, K, D, rvecs, tvecs, sd_intrinsics,
+                                sd_extrinsics, per_view, flags, criteria);
+    }
+  } catch (const cv::Exception& e) {
+    throw NumericalError(fmt::format("camera calibration failed: {}", e.err));
+  }
+  PMCAL_THROW_UNLESS(std::isfinite(rms) && cv::checkRange(K) && cv::checkRange(D), NumericalError,
+                     "camera calibration gave a non-finite result (rms {})", rms);
+
+  CameraCalibration out;
+  out.skipped = c.skipped;
+  CameraModel& camera = out.camera;
+  camera.width = c.size.width;
+  camera.height = c.size.height;
+  K.convertTo(K, CV_64F);
+  D.convertTo(D, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) camera.K(r, col) = K.at<double>(r, col);
+  const cv::Mat d = D.reshape(1, static_cast<int>(D.total()));
+  camera.distortion.resize(d.rows);
+  for (int i = 0; i < d.rows; ++i) camera.distortion[i] = d.at<double>(i);
+
+  CameraCalibrationStats& stats = out.stats;
+  stats.rms_px = rms;
+  stats.views = c.views;
+  stats.board = spec.text();
+  for (int i = 0; i < static_cast<int>(per_view.total()); ++i)
+    stats.per_view_rms_px.push_back(per_view.at<double>(i));
+  const int n_sd = std::min(static_cast<int>(sd_intrinsics.total()),
+                            4 + static_cast<int>(camera.distortion.size()));
+  stats.intrinsics_sd.resize(n_sd);
+  for (int i = 0; i < n_sd; ++i) stats.intrinsics_sd[i] = sd_intrinsics.at<double>(i);
+  for (const cv::Point3f& p : new_object) stats.board_points_T.emplace_back(p.x, p.y, p.z);
+  sd_object.convertTo(sd_object, CV_64F);
+  for (int i = 0; i + 2 < static_cast<int>(sd_object.total()); i += 3)
+    stats.board_points_sd.emplace_back(sd_object.at<double>(i), sd_object.at<double>(i + 1),
+                                       sd_object.at<double>(i + 2));
+  return out;
+}
+
+}  // namespace pmcal

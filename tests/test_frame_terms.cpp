@@ -81,6 +81,28 @@ TEST_CASE("initial_setup explains noise-free board poses exactly", "[frames]") {
   }
 }
 
+TEST_CASE("the shift along the I4's shared rotation axis is found where a score peaks",
+          "[frames]") {
+  const ParameterSet truth = testing::i4_truth();
+  const std::vector<Sample> samples = testing::i4_session(kModel, truth, 20, 1);
+  const auto boards = select(samples, sets::kIdentification);
+  const Setup expected = testing::i4_setup();
+  const Setup found = initial_setup(kModel, truth.values(), boards);
+  // The free direction, worked out by hand: p_CT = R_CB (p_BE + R_BE p_ET) + p_CB stays put
+  // for every R_BE = Rz(theta) when p_CB moves by s R_CB z_B and p_ET by -s z_E.
+  const auto shift = shared_axis_shift(kModel, truth.values(), found, boards);
+  REQUIRE(shift);
+  const Eigen::Vector3d z_B_C = expected.X_CB.linear().col(2);
+  CHECK(std::abs(std::abs(shift->first.dot(z_B_C)) - 1.0) < 1e-9);
+  CHECK((shift->second + shift->first.dot(z_B_C) * Eigen::Vector3d::UnitZ()).norm() < 1e-9);
+  // A score that peaks at the true camera position: the scan lands within its finest step.
+  const Setup resolved = resolve_shared_axis(kModel, truth.values(), found, boards, [&](const Setup& s) {
+    return -(s.X_CB.translation() - expected.X_CB.translation()).norm();
+  });
+  CHECK((resolved.X_CB.translation() - expected.X_CB.translation()).norm() < 3e-4);
+  CHECK((resolved.X_ET.translation() - expected.X_ET.translation()).norm() < 3e-4);
+}
+
 TEST_CASE("IKM and legs residual derivatives equal central differences", "[frames][derivatives]") {
   const NoiseLevels noise{1e-4, 1e-3, 1e-3, 1e-3};
   const Problem p = make_problem(testing::i4_truth(), 5, 2, noise);

@@ -1,5 +1,7 @@
 #include "pmcal/core/camera_pose.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <Eigen/SVD>
 
@@ -117,6 +119,56 @@ Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup
     if (!better || step.norm() < 1e-12) break;
   }
   return setup;
+}
+
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> shared_axis_shift(
+    const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+    const std::vector<const Sample*>& with_boards) {
+  const auto count = static_cast<Eigen::Index>(with_boards.size());
+  Eigen::MatrixXd A(3 * count, 6);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const Eigen::VectorXd X = model.dkm(xi, with_boards[static_cast<std::size_t>(k)]->q);
+    A.block(3 * k, 0, 3, 3).setIdentity();
+    A.block(3 * k, 3, 3, 3) = setup.X_CB.linear() * model.end_effector(xi, X).linear();
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  if (svd.singularValues()(5) > 1e-6 * svd.singularValues()(0)) return std::nullopt;
+  const Eigen::Matrix<double, 6, 1> null = svd.matrixV().col(5);
+  // Made a unit shift of the base in C, so that the scanned parameter is in metres.
+  const double scale = null.head<3>().norm();
+  if (scale < 1e-9) return std::nullopt;
+  return std::make_pair(Eigen::Vector3d(null.head<3>() / scale),
+                        Eigen::Vector3d(null.tail<3>() / scale));
+}
+
+Setup resolve_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+                          const std::vector<const Sample*>& with_boards,
+                          const std::function<double(const Setup&)>& score) {
+  const auto shift = shared_axis_shift(model, xi, setup, with_boards);
+  if (!shift) return setup;
+  const auto& [v, w] = *shift;
+  const auto at = [&](double t) {
+    Setup s = setup;
+    s.X_CB.translation() += t * v;
+    s.X_ET.translation() += t * w;
+    return s;
+  };
+  const auto best_in = [&](double centre, double half, double step) {
+    double best_t = centre, best = -1.0;
+    for (double t = centre - half; t <= centre + half + 1e-12; t += step) {
+      const double value = score(at(t));
+      if (value > best) {
+        best = value;
+        best_t = t;
+      }
+    }
+    return best_t;
+  };
+  const double range = std::max(1.0, setup.X_CB.translation().norm());
+  double t = best_in(0.0, range, 1e-2);
+  t = best_in(t, 2e-2, 2e-3);
+  t = best_in(t, 3e-3, 3e-4);
+  return at(t);
 }
 
 }  // namespace pmcal

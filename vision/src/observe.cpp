@@ -89,34 +89,18 @@ double limb_score(const MechanismModel& model, const Eigen::VectorXd& xi, const 
   return count > 0 ? sum / count : 0.0;
 }
 
-/// Board poses locate the camera only up to a shift along a rotation axis that every
-/// end-effector pose shares (an I4 turns about z_B only): camera and board offset then
-/// move together along the null vector of initial_setup's translation system. That
-/// shift is found here by scanning it for where the predicted limbs meet image edges.
-Setup resolve_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi,
-                          const CameraModel& camera, Setup setup,
-                          const std::vector<const Sample*>& with_boards,
-                          const std::vector<const cv::Mat*>& images) {
-  const auto count = static_cast<Eigen::Index>(with_boards.size());
-  Eigen::MatrixXd A(3 * count, 6);
-  std::vector<Eigen::VectorXd> poses;
-  for (Eigen::Index k = 0; k < count; ++k) {
-    poses.push_back(model.dkm(xi, with_boards[k]->q));
-    A.block(3 * k, 0, 3, 3).setIdentity();
-    A.block(3 * k, 3, 3, 3) = setup.X_CB.linear() * model.end_effector(xi, poses.back()).linear();
-  }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  if (svd.singularValues()(5) > 1e-6 * svd.singularValues()(0)) return setup;
-  const Eigen::Matrix<double, 6, 1> null = svd.matrixV().col(5);
-  // Shift of the base in C per unit of t, made a unit vector so that t is in metres.
-  const double scale = null.head<3>().norm();
-  if (scale < 1e-9) return setup;
-  const Eigen::Vector3d v = null.head<3>() / scale, w = null.tail<3>() / scale;
-
-  // A few images spread over the set, as smoothed gradient magnitudes.
+/// The camera located along the rotation axis that every board pose shares (an I4
+/// turns about z_B only; see resolve_shared_axis): where the predicted limbs of
+/// every rod meet image edges, on a few images spread over the set.
+Setup locate_along_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi,
+                               const CameraModel& camera, const Setup& setup,
+                               const std::vector<const Sample*>& with_boards,
+                               const std::vector<const cv::Mat*>& images) {
+  if (!shared_axis_shift(model, xi, setup, with_boards)) return setup;
+  const auto count = static_cast<int>(with_boards.size());
   std::vector<Eigen::VectorXd> used_poses;
   std::vector<cv::Mat> gradients;
-  const int used = static_cast<int>(std::min<Eigen::Index>(count, 6));
+  const int used = std::min(count, 6);
   for (int i = 0; i < used; ++i) {
     const auto k = static_cast<std::size_t>(i * count / used);
     cv::Mat blurred, gx, gy, magnitude;
@@ -125,31 +109,11 @@ Setup resolve_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi
     cv::Sobel(blurred, gy, CV_32F, 0, 1);
     cv::magnitude(gx, gy, magnitude);
     gradients.push_back(magnitude);
-    used_poses.push_back(poses[k]);
+    used_poses.push_back(model.dkm(xi, with_boards[k]->q));
   }
-  const auto at = [&](double t) {
-    Setup s = setup;
-    s.X_CB.translation() += t * v;
-    s.X_ET.translation() += t * w;
-    return s;
-  };
-  const auto best_in = [&](double centre, double half, double step) {
-    double best_t = centre, best = -1.0;
-    for (double t = centre - half; t <= centre + half + 1e-12; t += step) {
-      const double score = limb_score(model, xi, camera, at(t), used_poses, gradients);
-      if (score > best) {
-        best = score;
-        best_t = t;
-      }
-    }
-    return best_t;
-  };
-  // Coarse to fine, over up to the camera's distance each way.
-  const double range = std::max(1.0, setup.X_CB.translation().norm());
-  double t = best_in(0.0, range, 1e-2);
-  t = best_in(t, 2e-2, 2e-3);
-  t = best_in(t, 3e-3, 3e-4);
-  return at(t);
+  return resolve_shared_axis(model, xi, setup, with_boards, [&](const Setup& candidate) {
+    return limb_score(model, xi, camera, candidate, used_poses, gradients);
+  });
 }
 
 std::string image_label(const Sample& s, const std::string& line) {
@@ -260,7 +224,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
     try {
       setup = initial_setup(model, nominal, with_boards);
       setup = refine_setup(model, nominal, *setup, with_boards);
-      setup = resolve_shared_axis(model, nominal, camera, *setup, with_boards, board_images);
+      setup = locate_along_shared_axis(model, nominal, camera, *setup, with_boards, board_images);
     } catch (const Error& e) {
       summary.missing.push_back(fmt::format(
           "camera not located from {} board poses{} ({}): no {} observation", with_boards.size(),

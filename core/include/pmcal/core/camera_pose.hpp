@@ -4,6 +4,9 @@
 // appear) and by the identification (as the start of the frame unknowns).
 #pragma once
 
+#include <functional>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,5 +27,20 @@ Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
 /// mrad, minimum-norm steps (a shared rotation axis leaves one direction free).
 Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup setup,
                    const std::vector<const Sample*>& with_boards);
+
+/// Board poses locate the camera only up to a shift along a rotation axis that every
+/// end-effector pose shares (an I4 turns about z_B only): camera and board offset then
+/// move together along the null vector of initial_setup's translation system. Returns
+/// that shift per metre, (dp_CB, dp_ET), or nothing when the poses fix it.
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> shared_axis_shift(
+    const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+    const std::vector<const Sample*>& with_boards);
+
+/// `setup` shifted along shared_axis_shift() to where `score` (e.g. how well predicted
+/// rod limbs meet image edges) is highest: a scan over up to the camera's distance each
+/// way, then two finer ones (1 cm, 2 mm, 0.3 mm steps). `setup` itself if nothing is free.
+Setup resolve_shared_axis(const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
+                          const std::vector<const Sample*>& with_boards,
+                          const std::function<double(const Setup&)>& score);
 
 }  // namespace pmcal

@@ -2,7 +2,8 @@
 # observer plugin interface (section III.A.2 of Renaud et al. 2004).
 add_library(pmcal_vision SHARED
   src/camera.cpp
-  src/board.cpp
+  src/board_spec.cpp
+  src/board_detect.cpp
   src/renderer.cpp
   src/scene_file.cpp
   src/observer.cpp

@@ -58,3 +58,8 @@ pmcal_add_test(test_experiment SOURCES test_experiment.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 nlohmann_json::nlohmann_json yaml-cpp)
 add_dependencies(test_experiment pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
   pmcal_identifier_legs)
+pmcal_add_test(test_legs_limbs SOURCES test_legs_limbs.cpp LIBS pmcal::legs)
+pmcal_add_test(test_legs_visibility SOURCES test_legs_visibility.cpp LIBS pmcal::legs)
+pmcal_add_test(test_legs_edges SOURCES test_legs_edges.cpp LIBS pmcal::legs)
+pmcal_add_test(test_legs_profile SOURCES test_legs_profile.cpp LIBS pmcal::legs)
+pmcal_add_test(test_legs_axis SOURCES test_legs_axis.cpp LIBS pmcal::legs)

@@ -359,6 +359,13 @@ std::optional<State> fit_full(Problem& problem, const State& coarse, double reac
 std::optional<ProfileFit> fit_profile(const std::vector<StripPixel>& pixels, int chunks,
                                       const LineFit& l1, const LineFit& l2, double f,
                                       double sigma0) {
+  // Clipped grey levels are not the model's: a saturated rod's limbs come out up to a
+  // quarter pixel off (test_legs_profile), so the gradient-peak lines are kept instead.
+  const auto clipped = std::count_if(pixels.begin(), pixels.end(), [](const StripPixel& p) {
+    return p.grey <= 0.0 || p.grey >= 255.0;
+  });
+  if (static_cast<double>(clipped) > kMaxClippedFraction * static_cast<double>(pixels.size()))
+    return std::nullopt;
   thread_local Workspace ws;
   Problem problem(ws, pixels, chunks, l1, l2, f);
   double reach = 0.0;  // normalised, from limb 1's centre to the farthest pixel

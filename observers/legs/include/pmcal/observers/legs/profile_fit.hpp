@@ -31,13 +31,17 @@ struct ProfileFit {
   std::vector<double> residual;  ///< grey levels, per pixel
 };
 
+/// Largest fraction of a strip's pixels at 0 or 255 (8-bit saturation) the fit accepts.
+constexpr double kMaxClippedFraction = 0.02;
+
 /// Levenberg-Marquardt on the limb lines (offset and angle of each about its first
 /// estimate l1, l2) and the blur (from sigma0, px), the 7 photometric parameters of each
 /// chunk eliminated (variable projection: solved exactly, then a Schur complement); first
-/// on every 4th pixel, then one step on all. `f` is pixels per normalised unit. nullopt when
-/// the model does not hold (sigma > 2 half-widths), the normal equations are singular
-/// (no rod: a flat strip), fewer than 10 degrees of freedom are left, or a limb moves
-/// more than 1.5 px from its first estimate.
+/// on every 4th pixel, then one step on all. `f` is pixels per normalised unit. nullopt
+/// when over kMaxClippedFraction of the pixels are saturated, the model does not hold
+/// (sigma > 2 half-widths), the normal equations are singular (no rod: a flat strip),
+/// fewer than 10 degrees of freedom are left, or a limb moves more than 1.5 px from its
+/// first estimate.
 std::optional<ProfileFit> fit_profile(const std::vector<StripPixel>& pixels, int chunks,
                                       const LineFit& l1, const LineFit& l2, double f,
                                       double sigma0);

@@ -3,7 +3,8 @@
 add_library(pmcal_vision SHARED
   src/camera.cpp
   src/camera_calibration.cpp
-  src/board.cpp
+  src/board_spec.cpp
+  src/board_detect.cpp
   src/renderer.cpp
   src/scene_file.cpp
   src/observer.cpp

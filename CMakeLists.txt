@@ -20,6 +20,10 @@ set(PMCAL_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/pmcal/plugins")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(PMCAL_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${PMCAL_PLUGIN_SUBDIR}")
+# Package data (mechanisms/<name>/*.yaml, experiments/default.yaml): <prefix>/share/pmcal,
+# mirrored in the build tree's share/pmcal.
+set(PMCAL_DATA_SUBDIR "${CMAKE_INSTALL_DATADIR}/pmcal")
+set(PMCAL_DATA_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${PMCAL_DATA_SUBDIR}")
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_BUILD_RPATH "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
@@ -47,6 +51,14 @@ add_subdirectory(observers)
 add_subdirectory(experiment)
 add_subdirectory(mechanisms)
 add_subdirectory(apps)
+
+# The experiment `pmcal experiment` runs without a configuration: the paper's, of the I4.
+set(PMCAL_DEFAULT_EXPERIMENT "${PROJECT_SOURCE_DIR}/mechanisms/i4/experiment.yaml" CACHE FILEPATH
+    "Experiment configuration installed as share/pmcal/experiments/default.yaml")
+configure_file("${PMCAL_DEFAULT_EXPERIMENT}" "${PMCAL_DATA_OUTPUT_DIR}/experiments/default.yaml"
+               COPYONLY)
+install(FILES "${PMCAL_DATA_OUTPUT_DIR}/experiments/default.yaml"
+        DESTINATION "${PMCAL_DATA_SUBDIR}/experiments")
 
 if(PMCAL_BUILD_TESTS)
   enable_testing()

@@ -80,7 +80,7 @@ std::string truth_rows(const std::string& image, const Rendering& r) {
 }
 
 int run(const Globals& globals, const RenderCommandOptions& opt) {
-  const SceneFile file = read_scene(opt.scene);
+  const SceneFile file = read_scene(opt.scene, globals.loader());
   const auto model = globals.loader().load_mechanism(file.mechanism);
   ParameterSet geometry = model->nominal();
   if (file.geometry_file) geometry.load_yaml(*file.geometry_file);

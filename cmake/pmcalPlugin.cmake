@@ -24,3 +24,27 @@ function(pmcal_add_plugin kind name)
     endif()
   endif()
 endfunction()
+
+# pmcal_add_mechanism_data(<name> FILES ... [BUILD_PREFIX dir])
+#
+# Ships a mechanism's package data (scene.yaml, experiment.yaml, report.yaml; see
+# docs/adding_a_mechanism.md): installed to <prefix>/share/pmcal/mechanisms/<name>, where
+# pmcal looks relative to the installed plugin, and copied to the same place under
+# BUILD_PREFIX (default: the top build folder, which pmcal's own build lays out like an
+# install) so that a plugin run from the build tree finds it too.
+function(pmcal_add_mechanism_data name)
+  cmake_parse_arguments(ARG "" "BUILD_PREFIX" "FILES" ${ARGN})
+  if(NOT DEFINED PMCAL_DATA_SUBDIR)
+    message(FATAL_ERROR "pmcal_add_mechanism_data: PMCAL_DATA_SUBDIR is not set (find_package(pmcal) first)")
+  endif()
+  if(NOT ARG_BUILD_PREFIX)
+    set(ARG_BUILD_PREFIX "${CMAKE_BINARY_DIR}")
+  endif()
+  set(subdir "${PMCAL_DATA_SUBDIR}/mechanisms/${name}")
+  foreach(file ${ARG_FILES})
+    get_filename_component(absolute "${file}" ABSOLUTE)
+    get_filename_component(base "${file}" NAME)
+    configure_file("${absolute}" "${ARG_BUILD_PREFIX}/${subdir}/${base}" COPYONLY)
+    install(FILES "${absolute}" DESTINATION "${subdir}")
+  endforeach()
+endfunction()

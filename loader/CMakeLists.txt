@@ -8,6 +8,8 @@ target_include_directories(pmcal_loader PUBLIC
 target_link_libraries(pmcal_loader PUBLIC pmcal::core PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(pmcal_loader PRIVATE
   PMCAL_PLUGIN_SUBDIR="${PMCAL_PLUGIN_SUBDIR}"
+  PMCAL_DATA_SUBDIR="${PMCAL_DATA_SUBDIR}"
+  PMCAL_INSTALL_PREFIX="${CMAKE_INSTALL_PREFIX}"
   PMCAL_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${PMCAL_PLUGIN_SUBDIR}")
 set_target_properties(pmcal_loader PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

@@ -58,3 +58,19 @@ pmcal_add_test(test_experiment SOURCES test_experiment.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 nlohmann_json::nlohmann_json yaml-cpp)
 add_dependencies(test_experiment pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
   pmcal_identifier_legs)
+pmcal_add_test(test_packages SOURCES test_packages.cpp
+  LIBS pmcal::experiment pmcal::vision yaml-cpp)
+target_compile_definitions(test_packages PRIVATE
+  PMCAL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PMCAL_TEST_DATA_OUTPUT_DIR="${PMCAL_DATA_OUTPUT_DIR}"
+  PMCAL_TEST_PLUGIN_SUBDIR="${PMCAL_PLUGIN_SUBDIR}"
+  PMCAL_TEST_DATA_SUBDIR="${PMCAL_DATA_SUBDIR}")
+add_dependencies(test_packages pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
+  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
+# scripts/check_generic_code.sh passes on the tree and fails on a planted mechanism name.
+add_test(NAME check_generic_code
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_generic_code_test.sh" "${PROJECT_SOURCE_DIR}")
+# The package data found by an installed pmcal (cmake --install to a temporary prefix).
+add_test(NAME installed_packages
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/installed_packages_test.sh" "${PROJECT_BINARY_DIR}"
+          "${PROJECT_SOURCE_DIR}")

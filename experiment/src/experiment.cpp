@@ -21,6 +21,7 @@
 #include "pmcal/identification/legs_four_step.hpp"
 #include "pmcal/vision/observe.hpp"
 #include "pmcal/core/so3.hpp"
+#include "package_report.hpp"
 #include "report.hpp"
 #include "yaml_fields.hpp"
 
@@ -38,6 +39,8 @@ using internal::as_string;
 using internal::where;
 
 namespace {
+
+constexpr const char* kDefaultExperimentFile = "experiments/default.yaml";
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -129,37 +132,24 @@ void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, c
 }  // namespace
 
 const std::string& default_experiment_text() {
-  static const std::string text =
-      R"(# The paper's I4 experiment (Renaud et al. 2004, section IV), simulated.
-# Scene: pmcal's built-in I4 scene (the paper's 1024 x 768 camera, 3.6 mm lens,
-# placed as in fig. 7); nominal geometry: the a priori values of Table I.
-mechanism: i4
-# A ChArUco board (8 x 6 squares of 5 cm), face up on a 0.3 m mast above the end-effector
-# and centred on it, like the built-in scene's chessboard: seen whole, above the rods.
-# (Centred on E, under the rods, half of its images had most corners hidden, and the
-# corners refined beside a rod biased the pose by up to 10 sd.)
-board: charuco:8x6:0.05:0.037
-board_pose: {position: [-0.15, 0.1, 0.3], rotation_vector: [3.141592653589793, 0.0, 0.0]}
-truth:  # the combinations the paper identified with the proposed method (Table I)
-  parameters: {L: 0.9949, D: 0.0703, q02: 1.3886, q04: 1.3890}
-pose_sets: {base_rotation: 20, base_translation: 20, identification: 20, validation: 10,
-            line: 11, line_length: 0.5, locked: 3}
-measurement: images   # trial 0 through rendered images and the observers
-noise: matched        # Monte Carlo trials: the noise the observers achieved in trial 0
-seed: 1
-methods: [ikm, legs4, legs, jacobian, joint]
-proposed: jacobian
-trials: 200
-noise_scales: [1]
-)";
+  // Read once: the default experiment is the installed share/pmcal/experiments/default.yaml.
+  static const std::string text = read_text_file(pmcal_data_file(kDefaultExperimentFile));
   return text;
 }
 
 ExperimentConfig default_experiment(const PluginLoader& loader) {
-  ExperimentConfig c;
+  ExperimentConfig c;  // c.file stays empty: results.json says "the default experiment"
   c.text = default_experiment_text();
-  const YAML::Node doc = YAML::Load(c.text);
-  const fs::path file = "(built-in default experiment)";
+  const fs::path file = pmcal_data_file(kDefaultExperimentFile);
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(c.text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
+  }
+  PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: an experiment configuration must be a YAML map",
+                     file.string());
   c.session = parse_session(loader, doc, file, experiment_fields());
   read_experiment_fields(loader, doc, file, c);
   return c;
@@ -185,10 +175,9 @@ ExperimentConfig read_experiment_config(const PluginLoader& loader, const fs::pa
 
 std::vector<Combination> compared_combinations(const std::string& mechanism,
                                                const IdentifiabilityReport* report) {
-  if (mechanism == "i4")
-    return {Combination{{{"L", 1.0}}}, Combination{{{"H", 1.0}, {"D", -1.0}}},
-            Combination{{{"S", 1.0}, {"q02", -0.5}}},
-            Combination{{{"S", 1.0}, {"q04", -0.5}, {"q03", 0.5}}}};
+  // Those the mechanism's package names (its report.yaml), else the identifiable ones.
+  std::vector<Combination> named = internal::package_report(mechanism).compared_combinations;
+  if (!named.empty()) return named;
   return report ? report->identifiable : std::vector<Combination>{};
 }
 

@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include "package_report.hpp"
+
 #include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -287,10 +289,13 @@ std::string tables(const json& r) {
     for (const auto& level : levels) out += fmt::format("   {:<40}", mc(level, s, "gap_rms"));
     out += "\n";
   }
-  // The paper's figures are of its I4.
-  const bool paper = r["config"]["mechanism"] == "i4";
-  if (paper)
-    out += "  (paper, real robot: a priori 0.53, end-effector 0.46, legs 0.33, proposed 0.11 mm RMS)\n";
+  const std::map<std::string, std::string> published =
+      package_report(r["config"]["mechanism"].get<std::string>()).published;
+  const auto published_line = [&](const char* table) {
+    const auto it = published.find(table);
+    return it == published.end() ? std::string() : "  " + it->second + "\n";
+  };
+  out += published_line("table_ii");
   out += "\n";
   out += "Table III: straightness of the DKM poses along the line, mm RMS\n";
   for (const std::string& s : sets) {
@@ -301,7 +306,7 @@ std::string tables(const json& r) {
           fmt::format("   MC x{}: {}", level["scale"].get<double>(), mc(level, s, "straightness"));
     out += "\n";
   }
-  if (paper) out += "  (paper: 0.53 a priori, 0.52 end-effector, 0.50 legs, 0.53 proposed; repeatability 0.07)\n";
+  out += published_line("table_iii");
   out += "\n";
   for (const auto& level : levels) {
     out += fmt::format(

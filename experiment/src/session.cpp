@@ -85,7 +85,7 @@ SessionSpec parse_session(const PluginLoader& loader, const YAML::Node& doc, con
   }
   std::set<std::string> fields = session_fields();
   fields.insert(extra.begin(), extra.end());
-  return session_from_scene(loader, parse_scene(doc, file, fields), doc, file);
+  return session_from_scene(loader, parse_scene(doc, file, fields, loader), doc, file);
 }
 
 SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scene,

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -13,6 +14,9 @@
 
 #ifndef PMCAL_PLUGIN_SUBDIR
 #define PMCAL_PLUGIN_SUBDIR "lib/pmcal/plugins"
+#endif
+#ifndef PMCAL_DATA_SUBDIR
+#define PMCAL_DATA_SUBDIR "share/pmcal"
 #endif
 
 namespace fs = std::filesystem;
@@ -138,12 +142,19 @@ std::vector<PluginRecord> PluginLoader::list(std::vector<std::string>* problems)
   return records;
 }
 
-std::shared_ptr<const PluginObject> PluginLoader::load(PluginKind kind, const std::string& name) const {
+std::optional<fs::path> PluginLoader::find(PluginKind kind, const std::string& name) const {
   const std::string wanted = file_name(kind, name);
   for (const fs::path& dir : dirs_) {
-    const fs::path file = dir / wanted;
     std::error_code ec;
-    if (!fs::exists(file, ec)) continue;
+    if (fs::exists(dir / wanted, ec)) return dir / wanted;
+  }
+  return std::nullopt;
+}
+
+std::shared_ptr<const PluginObject> PluginLoader::load(PluginKind kind, const std::string& name) const {
+  const std::string wanted = file_name(kind, name);
+  if (const std::optional<fs::path> found = find(kind, name)) {
+    const fs::path& file = *found;
     const Library lib = open_library(file);
     const PluginInfo& info = checked_info(lib, file);
     PMCAL_THROW_UNLESS(info.kind == kind && name == info.name, PluginError,
@@ -181,6 +192,79 @@ std::shared_ptr<const MechanismModel> PluginLoader::load_mechanism(const std::st
   PMCAL_THROW_UNLESS(model != nullptr, PluginError,
                      "mechanism plugin '{}' built an object that is not a MechanismModel", name);
   return model;
+}
+
+namespace {
+
+/// `dir` with as many trailing components removed as `subdir` has.
+fs::path up_by(fs::path dir, const fs::path& subdir) {
+  for (auto it = subdir.begin(); it != subdir.end(); ++it) dir = dir.parent_path();
+  return dir;
+}
+
+}  // namespace
+
+std::vector<fs::path> mechanism_data_dirs(const PluginLoader& loader, const std::string& name) {
+  const fs::path package = fs::path(PMCAL_DATA_SUBDIR) / "mechanisms" / name;
+  std::vector<fs::path> dirs;
+  if (const auto plugin = loader.find(PluginKind::kMechanism, name)) {
+    const fs::path prefix = up_by(fs::absolute(*plugin).lexically_normal().parent_path(),
+                                  PMCAL_PLUGIN_SUBDIR);
+    dirs.push_back(prefix / package);
+  }
+#ifdef PMCAL_INSTALL_PREFIX
+  const fs::path installed = fs::path(PMCAL_INSTALL_PREFIX) / package;
+  if (std::find(dirs.begin(), dirs.end(), installed) == dirs.end()) dirs.push_back(installed);
+#endif
+  return dirs;
+}
+
+std::optional<fs::path> mechanism_data_dir(const PluginLoader& loader, const std::string& name) {
+  for (const fs::path& dir : mechanism_data_dirs(loader, name)) {
+    std::error_code ec;
+    if (fs::is_directory(dir, ec)) return dir;
+  }
+  return std::nullopt;
+}
+
+std::optional<fs::path> mechanism_data_file(const PluginLoader& loader, const std::string& name,
+                                            const std::string& file) {
+  // The first folder that exists is the package: a file missing there is missing,
+  // not looked up in another install's package of the same name.
+  const std::optional<fs::path> dir = mechanism_data_dir(loader, name);
+  std::error_code ec;
+  if (dir && fs::is_regular_file(*dir / file, ec)) return *dir / file;
+  return std::nullopt;
+}
+
+std::string missing_mechanism_file(const PluginLoader& loader, const std::string& name,
+                                   const std::string& file) {
+  if (const std::optional<fs::path> dir = mechanism_data_dir(loader, name))
+    return fmt::format("mechanism '{}' ships no {} (looked for {})", name, file,
+                       (*dir / file).string());
+  std::vector<std::string> looked;
+  for (const fs::path& dir : mechanism_data_dirs(loader, name))
+    looked.push_back((dir / file).string());
+  return fmt::format("mechanism '{}' ships no {} (no package folder; looked for {}{})", name,
+                     file, looked.empty() ? "nothing" : fmt::format("{}", fmt::join(looked, ", ")),
+                     loader.find(PluginKind::kMechanism, name) ? "" : "; no such mechanism plugin");
+}
+
+fs::path pmcal_data_file(const fs::path& relative) {
+  std::vector<fs::path> candidates;
+  if (const fs::path exe = executable_dir(); !exe.empty())
+    candidates.push_back((exe.parent_path() / PMCAL_DATA_SUBDIR / relative).lexically_normal());
+#ifdef PMCAL_INSTALL_PREFIX
+  candidates.push_back(fs::path(PMCAL_INSTALL_PREFIX) / PMCAL_DATA_SUBDIR / relative);
+#endif
+  std::vector<std::string> looked;
+  for (const fs::path& file : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) return file;
+    looked.push_back(file.string());
+  }
+  throw InputError(fmt::format("pmcal's data file {} was not found (looked for {})",
+                               relative.string(), fmt::join(looked, ", ")));
 }
 
 }  // namespace pmcal

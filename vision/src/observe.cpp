@@ -164,12 +164,12 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
                               const BoardSpec& board, const fs::path& image_dir,
                               std::vector<Sample>& samples, const ObserveOptions& options) {
   std::vector<std::shared_ptr<const Observer>> first, second;
+  bool runs_board = false;  // some observer measures board poses
   for (const auto& name : options.observers) {
     auto observer = load_observer(loader, name);
+    runs_board = runs_board || observer->measures().board_pose;
     (observer->needs_setup() ? second : first).push_back(std::move(observer));
   }
-  const bool runs_board = std::find(options.observers.begin(), options.observers.end(), "board") !=
-                          options.observers.end();
 
   // Every image is read and checked before any work.
   const int n = static_cast<int>(samples.size());
@@ -212,8 +212,9 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
     parallel_for(count, options.threads, [&](int i) {
       const int k = which.empty() ? i : which[static_cast<std::size_t>(i)];
       for (const auto& observer : observers) {
-        if (observer->name() == "board") samples[k].board.reset();
-        if (observer->name() == "legs") samples[k].rods.clear();
+        const ObserverMeasures measures = observer->measures();
+        if (measures.board_pose) samples[k].board.reset();
+        if (measures.rod_lines) samples[k].rods.clear();
         const ObserverReport report = observer->observe(
             context, images[k], samples[k], options.overlay_dir ? &overlays[k] : nullptr);
         for (const auto& line : report.missing) missing[k].push_back(image_label(samples[k], line));
@@ -264,7 +265,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
     } catch (const Error& e) {
       summary.missing.push_back(fmt::format(
           "camera not located from {} board poses{} ({}): no {} observation", with_boards.size(),
-          runs_board ? "" : " (the board observer did not run)", e.what(), second.front()->name()));
+          runs_board ? "" : " (no board observer ran)", e.what(), second.front()->name()));
     }
     if (setup) {
       context.setup = setup;

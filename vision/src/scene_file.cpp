@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -14,6 +15,9 @@
 namespace pmcal {
 
 namespace fs = std::filesystem;
+
+/// A mechanism's built-in scene, in its package folder (loader.hpp).
+constexpr const char* kSceneFile = "scene.yaml";
 
 namespace {
 
@@ -184,8 +188,13 @@ Eigen::Isometry3d centred_board_pose(const BoardSpec& board, const Eigen::Isomet
   return X_ET;
 }
 
-SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
-                      const std::set<std::string>& extra_fields) {
+namespace {
+
+/// The scene of `doc` over `base` (the mechanism's built-in scene) when there is one;
+/// without, camera_pose and board are required.
+SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
+                     const std::set<std::string>& extra_fields,
+                     const std::function<std::optional<SceneFile>(const std::string&)>& base) {
   PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: a scene must be a map with a 'mechanism'",
                      where(file, doc));
   std::set<std::string> known = {"mechanism", "geometry",   "parameters", "camera", "camera_pose",
@@ -204,12 +213,12 @@ SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
   const std::string mechanism = text(doc["mechanism"], file, "mechanism");
 
   // Fields not given keep the mechanism's built-in scene, if it has one.
+  std::optional<SceneFile> built_in = base(mechanism);
+  const bool has_default = built_in.has_value();
   SceneFile s;
-  bool has_default = true;
-  try {
-    s = default_scene(mechanism);
-  } catch (const InputError&) {
-    has_default = false;
+  if (built_in) {
+    s = std::move(*built_in);
+  } else {
     s.mechanism = mechanism;
     s.camera = paper_camera();
   }
@@ -320,68 +329,44 @@ SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
   return s;
 }
 
-SceneFile read_scene(const fs::path& file) {
-  YAML::Node doc;
+YAML::Node load_yaml(const fs::path& file) {
   try {
-    doc = YAML::Load(read_text_file(file));
+    return YAML::Load(read_text_file(file));
   } catch (const YAML::Exception& e) {
     throw InputError(
         fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
   }
-  return parse_scene(doc, file);
 }
 
-SceneFile default_scene(const std::string& mechanism) {
-  SceneFile s;
-  s.mechanism = mechanism;
-  s.camera = paper_camera();
-  s.render.supersampling = 4;
-  s.render.blur_sigma_px = 0.5;
-  s.render.noise_sd = 1.0;
-  s.render.seed = 1;
-  if (mechanism == "i4") {
-    // Above the workspace centre, looking down, tilted slightly along x_B (docs/rendering.md
-    // says why): the planes of the four parallelograms all pass below it, so the two rods
-    // of every leg stay apart in the image over the whole workspace; x_B runs along the
-    // image rows (the long side), where the legs spread most.
-    s.X_BC = look_at_pose({1.05, 0.0, 1.9}, {0.75, 0.0, -0.4}, {0.0, 1.0, 0.0}, "i4 scene");
-    s.board = parse_board_spec("chessboard:7x4:0.04");
-    // Horizontal, printed face up (z_T = -z_B), centred on a 0.3 m mast above E, where
-    // it turns with the end-effector without meeting the rods.
-    s.X_ET = Eigen::Isometry3d::Identity();
-    s.X_ET.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const Eigen::Vector2d c = s.board.top_left_T() + s.board.size() / 2;
-    s.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.3);
-    return s;
-  }
-  if (mechanism == "h4") {
-    // Above the workspace, looking down a little off-centre along x_B: the four legs as an
-    // X around the board, the two rods of each leg apart (docs/rendering.md).
-    s.X_BC = look_at_pose({0.25, 0.0, 1.6}, {0.0, 0.0, -0.3}, {0.0, 1.0, 0.0}, "h4 scene");
-    s.board = parse_board_spec("chessboard:7x4:0.04");
-    // Horizontal, printed face up (z_T = -z_B), centred 0.1 m above E.
-    s.X_ET = Eigen::Isometry3d::Identity();
-    s.X_ET.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const Eigen::Vector2d c = s.board.top_left_T() + s.board.size() / 2;
-    s.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.1);
-    return s;
-  }
-  if (mechanism == "gough") {
-    // 1.8 m above the base, 0.95 m above the platform's mid height, looking down: the six
-    // legs spread around the board, none in front of another (docs/rendering.md).
-    s.X_BC = look_at_pose({0.2, 0.1, 1.8}, {0.0, 0.0, 0.4}, {1.0, 0.0, 0.0}, "gough scene");
-    s.board = parse_board_spec("chessboard:7x4:0.025");
-    // Horizontal, printed face up (z_T = -z_B), centred 2 cm above the platform origin.
-    s.X_ET = Eigen::Isometry3d::Identity();
-    s.X_ET.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const Eigen::Vector2d c = s.board.top_left_T() + s.board.size() / 2;
-    s.X_ET.translation() = Eigen::Vector3d(-c.x(), c.y(), 0.02);
-    return s;
-  }
-  throw InputError(
-      fmt::format("mechanism '{}' has no built-in scene (built in: i4, h4, gough); write a scene file "
-                  "(docs/rendering.md)",
-                  mechanism));
+}  // namespace
+
+SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
+                      const std::set<std::string>& extra_fields, const PluginLoader& loader) {
+  return parse_over(doc, file, extra_fields, [&](const std::string& mechanism) {
+    // A package's scene.yaml that fails to parse is an error, not "no built-in scene".
+    return mechanism_data_file(loader, mechanism, kSceneFile)
+               ? std::optional<SceneFile>(default_scene(mechanism, loader))
+               : std::nullopt;
+  });
+}
+
+SceneFile read_scene(const fs::path& file, const PluginLoader& loader) {
+  return parse_scene(load_yaml(file), file, {}, loader);
+}
+
+SceneFile default_scene(const std::string& mechanism, const PluginLoader& loader) {
+  const std::optional<fs::path> file = mechanism_data_file(loader, mechanism, kSceneFile);
+  PMCAL_THROW_UNLESS(file.has_value(), InputError,
+                     "no built-in scene: {}; write a scene file with camera_pose and board "
+                     "(docs/rendering.md)",
+                     missing_mechanism_file(loader, mechanism, kSceneFile));
+  // The package's scene is complete: it is parsed over no other.
+  SceneFile s = parse_over(load_yaml(*file), *file, {},
+                           [](const std::string&) { return std::optional<SceneFile>(); });
+  PMCAL_THROW_UNLESS(s.mechanism == mechanism, InputError,
+                     "{}: the built-in scene of mechanism '{}' names mechanism '{}'",
+                     file->string(), mechanism, s.mechanism);
+  return s;
 }
 
 }  // namespace pmcal

@@ -4,10 +4,15 @@
 // folder (relative to the running executable: <exe>/../lib/pmcal/plugins, which
 // is also where the build tree puts them), then each folder of PMCAL_PLUGIN_PATH
 // (colon separated). A plugin of kind K and name N is the file pmcal_K_N.so.
+//
+// A mechanism's package data (its scene.yaml, experiment.yaml, report.yaml) lives in
+// share/pmcal/mechanisms/<name>/ of the prefix its plugin was installed to; the build
+// tree mirrors that layout (docs/adding_a_mechanism.md).
 #pragma once
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +51,9 @@ class PluginLoader {
   /// loaded while the object lives. Throws PluginError naming the failing stage.
   std::shared_ptr<const PluginObject> load(PluginKind kind, const std::string& name) const;
 
+  /// The file that load(kind, name) would open (the first on the search path), if any.
+  std::optional<std::filesystem::path> find(PluginKind kind, const std::string& name) const;
+
   /// Opens one plugin file and checks its info; throws PluginError on any failure.
   static PluginRecord inspect(const std::filesystem::path& file);
 
@@ -55,5 +63,26 @@ class PluginLoader {
 
 /// Folder of the running executable (from /proc/self/exe); empty if unknown.
 std::filesystem::path executable_dir();
+
+/// Where the package folder of mechanism `name` may be, in order: relative to the
+/// plugin file `loader` would load (<plugin dir>/../../../share/pmcal/mechanisms/<name>
+/// for plugins in <prefix>/lib/pmcal/plugins), then this pmcal's install prefix.
+std::vector<std::filesystem::path> mechanism_data_dirs(const PluginLoader& loader,
+                                                       const std::string& name);
+/// The first of mechanism_data_dirs() that exists, if any.
+std::optional<std::filesystem::path> mechanism_data_dir(const PluginLoader& loader,
+                                                        const std::string& name);
+/// The file `file` (e.g. "scene.yaml") of mechanism `name`'s package, if it ships one.
+std::optional<std::filesystem::path> mechanism_data_file(const PluginLoader& loader,
+                                                         const std::string& name,
+                                                         const std::string& file);
+/// InputError text for a package file not found: which file, where it was looked for.
+std::string missing_mechanism_file(const PluginLoader& loader, const std::string& name,
+                                   const std::string& file);
+
+/// pmcal's own data file `relative` (e.g. "experiments/default.yaml"): under
+/// <exe>/../share/pmcal (the build tree and an install), then the install prefix's
+/// share/pmcal. Throws InputError naming the places looked in if there is none.
+std::filesystem::path pmcal_data_file(const std::filesystem::path& relative);
 
 }  // namespace pmcal

@@ -1,6 +1,6 @@
 // An observer, as a plugin: it measures something in one image and adds it to the
-// image's sample. Built in: `board` (board pose by PnP) and `legs` (rod axis lines
-// from the two limb edges of each cylinder, eq. 6-7).
+// image's sample. observe_images() knows observers only by what they say they measure
+// (measures(), needs_setup()), never by name.
 #pragma once
 
 #include <memory>
@@ -37,13 +37,23 @@ struct ObserverReport {
   std::vector<std::string> missing;  ///< one line per thing not measured, and why
 };
 
+/// What an observer measures, i.e. which fields of a Sample it fills.
+struct ObserverMeasures {
+  bool board_pose = false;  ///< Sample::board. Such observers run first: their board
+                            ///< poses locate the camera for the others.
+  bool rod_lines = false;   ///< Sample::rods
+};
+
 class Observer : public PluginObject {
  public:
   ~Observer() override;
   virtual std::string name() const = 0;
+  /// True if it needs ObserverContext::setup (then it runs after the camera is located).
   virtual bool needs_setup() const = 0;
+  /// observe_images() clears these fields of a sample before the observer runs on it.
+  virtual ObserverMeasures measures() const = 0;
   /// Measures in `grey` (CV_8UC1) of the sample taken at `sample.q`, adding to `sample`
-  /// (board or rods). Draws what it found on `overlay` (CV_8UC3) when not null.
+  /// (the fields of measures()). Draws what it found on `overlay` (CV_8UC3) when not null.
   /// Not finding something is reported, not thrown; bad input throws InputError.
   virtual ObserverReport observe(const ObserverContext& context, const cv::Mat& grey,
                                  Sample& sample, cv::Mat* overlay) const = 0;

@@ -13,6 +13,7 @@
 
 #include "pmcal/vision/board.hpp"
 #include "pmcal/vision/camera.hpp"
+#include "pmcal/loader/loader.hpp"
 #include "pmcal/vision/renderer.hpp"
 
 namespace pmcal {
@@ -32,17 +33,19 @@ struct SceneFile {
   std::vector<Eigen::VectorXd> joints;  ///< `joints`: configurations to render (may be empty)
 };
 
-/// Parses the scene fields of a YAML map. Fields not in the scene format and not
-/// in `extra_fields` (handled by the caller) are errors; every error is an
-/// InputError naming `file`, the line and the field.
+/// Parses the scene fields of a YAML map over the mechanism's built-in scene, if its
+/// package ships one (fields not given keep it). Fields not in the scene format and not
+/// in `extra_fields` (handled by the caller) are errors; every error is an InputError
+/// naming `file`, the line and the field. `loader` finds the mechanism's package.
 SceneFile parse_scene(const YAML::Node& doc, const std::filesystem::path& file,
-                      const std::set<std::string>& extra_fields = {});
-SceneFile read_scene(const std::filesystem::path& file);
+                      const std::set<std::string>& extra_fields = {},
+                      const PluginLoader& loader = PluginLoader());
+SceneFile read_scene(const std::filesystem::path& file, const PluginLoader& loader = PluginLoader());
 
-/// The built-in scene of a mechanism: the paper's camera placed where it sees every
-/// rod and the board over the workspace (i4: as in fig. 7 of the paper). InputError
-/// for a mechanism without one.
-SceneFile default_scene(const std::string& mechanism);
+/// The built-in scene of a mechanism: the scene.yaml of its package (share/pmcal/
+/// mechanisms/<name>/, found by `loader`), a complete scene file. InputError naming the
+/// file looked for when the mechanism ships none.
+SceneFile default_scene(const std::string& mechanism, const PluginLoader& loader = PluginLoader());
 
 /// X_BC of a camera at `position` looking at `target`, image up (-y_C) along the part
 /// of `up` orthogonal to the view. InputError (prefixed by `where`) if degenerate.

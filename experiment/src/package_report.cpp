@@ -1,0 +1,62 @@
+#include "package_report.hpp"
+
+#include "pmcal/core/io.hpp"
+#include "pmcal/loader/loader.hpp"
+#include "yaml_fields.hpp"
+
+namespace pmcal::internal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Combination combination(const YAML::Node& node, const fs::path& file, const std::string& field) {
+  PMCAL_THROW_UNLESS(node.IsMap() && node.size() > 0, InputError,
+                     "{}: field '{}' must be a map of parameter names to coefficients, "
+                     "e.g. {{H: 1, D: -1}}",
+                     where(file, node), field);
+  Combination c;
+  for (const auto& kv : node) {
+    const std::string name = as_string(kv.first, file, field);
+    c.terms.emplace_back(name, as_double(kv.second, file, field + "." + name));
+  }
+  return c;
+}
+
+}  // namespace
+
+PackageReport read_package_report(const fs::path& file) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(read_text_file(file));
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
+  }
+  check_map(doc, file, "", {"compared_combinations", "published"});
+  PackageReport r;
+  if (const YAML::Node list = doc["compared_combinations"]) {
+    PMCAL_THROW_UNLESS(list.IsSequence(), InputError,
+                       "{}: field 'compared_combinations' must be a list of combinations",
+                       where(file, list));
+    for (std::size_t k = 0; k < list.size(); ++k)
+      r.compared_combinations.push_back(
+          combination(list[k], file, fmt::format("compared_combinations[{}]", k)));
+  }
+  if (const YAML::Node p = doc["published"]) {
+    check_map(p, file, "published", {"table_ii", "table_iii"});
+    for (const auto& kv : p)
+      r.published[kv.first.Scalar()] =
+          as_string(kv.second, file, "published." + kv.first.Scalar());
+  }
+  return r;
+}
+
+PackageReport package_report(const std::string& mechanism) {
+  const PluginLoader loader;
+  if (const auto file = mechanism_data_file(loader, mechanism, "report.yaml"))
+    return read_package_report(*file);
+  return {};
+}
+
+}  // namespace pmcal::internal

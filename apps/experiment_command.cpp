@@ -1,5 +1,6 @@
-// pmcal experiment [CONFIG.yaml] [-o REPORT_DIR]: a comparative calibration campaign
-// (docs/experiments.md); without CONFIG, the paper's I4 experiment.
+// pmcal experiment [CONFIG.yaml | --mechanism NAME] [-o REPORT_DIR]: a comparative
+// calibration campaign (docs/experiments.md); --mechanism runs the experiment.yaml of a
+// mechanism's package; with neither, the installed default (share/pmcal/experiments).
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -8,6 +9,7 @@
 
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 #include "pmcal/experiment/experiment.hpp"
 
 namespace pmcal::cli {
@@ -15,6 +17,7 @@ namespace pmcal::cli {
 namespace {
 struct ExperimentCliOptions {
   std::filesystem::path config;
+  std::string mechanism;
   std::filesystem::path output = "experiment-report";
   std::vector<std::filesystem::path> merge;
   int trials = -1, threads = 0;
@@ -41,9 +44,11 @@ std::pair<int, int> parse_shard(const std::string& s) {
 Action add_experiment_command(CLI::App& app, const Globals& globals) {
   auto opt = std::make_shared<ExperimentCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "experiment", "Run a comparative calibration campaign (default: the paper's I4 experiment)");
+      "experiment", "Run a comparative calibration campaign (default: the installed default experiment)");
   cmd->add_option("config", opt->config,
-                  "Experiment configuration (docs/experiments.md); none: the built-in default");
+                  "Experiment configuration (docs/experiments.md); none: the installed default");
+  cmd->add_option("--mechanism", opt->mechanism,
+                  "Run the default experiment of this mechanism's package (its experiment.yaml)");
   cmd->add_option("-o,--output", opt->output,
                   "Report folder (results.json, CSV tables, report.md, plots)");
   cmd->add_option("--trials", opt->trials,
@@ -56,11 +61,22 @@ Action add_experiment_command(CLI::App& app, const Globals& globals) {
   cmd->add_flag("--keep-images", opt->keep_images,
                 "Keep trial 0's images and dataset in REPORT_DIR/trial0");
   cmd->add_flag("--print-default", opt->print_default,
-                "Print the built-in default configuration and exit");
+                "Print the default configuration (of --mechanism, if given) and exit");
   return [&globals, opt]() {
     const bool tty = ::isatty(::fileno(stderr)) != 0;
+    if (!opt->mechanism.empty()) {
+      PMCAL_THROW_UNLESS(opt->config.empty() && opt->merge.empty(), InputError,
+                         "--mechanism {} runs that mechanism's experiment: give no CONFIG and no "
+                         "--merge with it",
+                         opt->mechanism);
+      const PluginLoader loader = globals.loader();
+      const auto file = mechanism_data_file(loader, opt->mechanism, "experiment.yaml");
+      PMCAL_THROW_UNLESS(file.has_value(), InputError, "--mechanism: {}",
+                         missing_mechanism_file(loader, opt->mechanism, "experiment.yaml"));
+      opt->config = *file;
+    }
     if (opt->print_default) {
-      std::cout << default_experiment_text();
+      std::cout << (opt->config.empty() ? default_experiment_text() : read_text_file(opt->config));
       return 0;
     }
     if (!opt->merge.empty()) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs docs/adding_a_mechanism.md against an installed pmcal: copies the out-of-tree
 # 3-RPR (examples/out_of_tree/rpr3) to a temporary folder, builds it against the
-# install, checks it with `pmcal plugins`, `eval` and `identifiability`, simulates,
-# observes and calibrates one session, and runs the walk-through's experiment.
+# install and installs it to a prefix of its own (plugin and package data), checks it
+# with `pmcal plugins`, `eval` and `identifiability`, renders in its built-in scene,
+# simulates, observes and calibrates one session, and runs its packaged experiment.
 # Fails unless every step succeeds and the results are sane: the calibrated geometry
 # within 4 standard deviations of the simulated truth, every reported number finite.
 #   scripts/check_walkthrough.sh [install prefix, default /tmp/pmcal-install]
@@ -23,12 +24,20 @@ run() {  # run a step quietly; on failure show its output
 [[ -x "$pmcal" ]] || fail "no pmcal executable at $pmcal (install pmcal to $prefix first)"
 python3 -c 'import json' 2>/dev/null || fail "python3 is needed to read the results"
 
-# Steps 1-3: the plugin, out of tree, built against the installed package.
+# Steps 1-3: the package, out of tree, built against the installed pmcal and installed to
+# a prefix of its own: the plugin and its data (scene.yaml, experiment.yaml).
 cp -r "$source_dir" "$work/rpr3"
 run cmake -S "$work/rpr3" -B "$work/rpr3/build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release
 run cmake --build "$work/rpr3/build" -j2
-[[ -f "$work/rpr3/build/pmcal_mechanism_rpr3.so" ]] || fail "the build made no pmcal_mechanism_rpr3.so"
-export PMCAL_PLUGIN_PATH="$work/rpr3/build"
+run cmake --install "$work/rpr3/build" --prefix "$work/rpr3-prefix"
+plugin_dir=$(find "$work/rpr3-prefix" -name pmcal_mechanism_rpr3.so -printf '%h\n' | head -1)
+[[ -n "$plugin_dir" ]] || fail "the install made no pmcal_mechanism_rpr3.so"
+for f in scene.yaml experiment.yaml; do
+  [[ -f "$work/rpr3-prefix/share/pmcal/mechanisms/rpr3/$f" ]] ||
+    fail "the install put no share/pmcal/mechanisms/rpr3/$f"
+done
+rm -rf "$work/rpr3/build" "$work/rpr3/package"  # from here on, only the install is used
+export PMCAL_PLUGIN_PATH="$plugin_dir"
 cd "$work/rpr3"
 
 # Step 4: pmcal finds the plugin and evaluates it; DKM(IKM(X)) gives X back.
@@ -58,7 +67,7 @@ out=$("$pmcal" identifiability rpr3 --method ikm --poses poses.csv --geometry al
   { echo "$out" >&2; fail "'pmcal identifiability' with all-free.yaml failed"; }
 grep -q 'rank 9 of 15 free parameters' <<<"$out" || { echo "$out" >&2; fail "all free: not rank 9 of 15"; }
 
-# Steps 6-8: render, simulate, observe, calibrate.
+# Steps 6-8: render (in the package's built-in scene), simulate, observe, calibrate.
 run "$pmcal" render scene.yaml -o "$work/render"
 [[ -f "$work/render/0.png" && -f "$work/render/truth.csv" ]] || fail "'pmcal render' wrote no image or truth"
 run "$pmcal" simulate session.yaml -o "$work/session" --threads 2
@@ -76,8 +85,8 @@ for name, value, sd in identified:
 EOF
   fail "the calibrated geometry misses the truth (see above)"
 
-# Step 9: the experiment of the walk-through.
-run "$pmcal" experiment experiment.yaml -o "$work/report" --threads 2
+# Step 9: the package's experiment, by mechanism name.
+run "$pmcal" experiment --mechanism rpr3 -o "$work/report" --threads 2
 for f in results.json tables.txt trials.csv monte_carlo.csv report.md; do
   [[ -s "$work/report/$f" ]] || fail "the experiment wrote no $f"
 done

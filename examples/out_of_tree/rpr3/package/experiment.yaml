@@ -1,15 +1,11 @@
-# A quick experiment on the out-of-tree 3-RPR (docs/adding_a_mechanism.md, step 9;
-# scripts/check_walkthrough.sh runs it in CI):
-#   pmcal experiment experiment.yaml -o report
+# The 3-RPR's default experiment (docs/adding_a_mechanism.md, step 9), shipped with the
+# plugin in <prefix>/share/pmcal/mechanisms/rpr3/; scripts/check_walkthrough.sh runs it in CI:
+#   pmcal experiment --mechanism rpr3 -o report
 # Trial 0 renders the session below and measures it with the built-in board and legs
 # observers; the Monte Carlo trials use direct observations with the noise those
-# observers achieved. The scene and the session are those of session.yaml.
+# observers achieved. The scene is the package's scene.yaml, the session that of
+# session.yaml.
 mechanism: rpr3
-camera: paper
-camera_pose: {position: [0.12, 0.125, 1.0], look_at: [0.0, 0.125, 0.0], up: [0.0, 1.0, 0.0]}
-board: chessboard:7x5:0.025
-board_pose: {position: [-0.075, 0.05, 0.05], rotation_vector: [3.141592653589793, 0.0, 0.0]}
-render: {supersampling: 4, blur_sigma_px: 0.5, noise_sd: 1.0, seed: 1, background: 70}
 truth:
   parameters: {a2_x: 0.4520, a3_x: -0.0015, a3_y: 0.5025, b2_y: 0.1288, b3_x: -0.1512,
                b3_y: 0.0010, l0_1: 0.3020, l0_2: 0.2985, l0_3: 0.3012}

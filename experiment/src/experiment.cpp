@@ -40,8 +40,6 @@ using internal::where;
 
 namespace {
 
-constexpr const char* kDefaultExperimentFile = "experiments/default.yaml";
-
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -131,16 +129,17 @@ void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, c
 
 }  // namespace
 
+fs::path default_experiment_file() { return pmcal_data_file("experiments/default.yaml"); }
+
 const std::string& default_experiment_text() {
-  // Read once: the default experiment is the installed share/pmcal/experiments/default.yaml.
-  static const std::string text = read_text_file(pmcal_data_file(kDefaultExperimentFile));
+  static const std::string text = read_text_file(default_experiment_file());
   return text;
 }
 
 ExperimentConfig default_experiment(const PluginLoader& loader) {
   ExperimentConfig c;  // c.file stays empty: results.json says "the default experiment"
   c.text = default_experiment_text();
-  const fs::path file = pmcal_data_file(kDefaultExperimentFile);
+  const fs::path file = default_experiment_file();
   YAML::Node doc;
   try {
     doc = YAML::Load(c.text);

@@ -41,7 +41,7 @@ class BoardObserver final : public pmcal::Observer {
  public:
   std::string name() const override { return "board"; }
   bool needs_setup() const override { return false; }
-  ObserverMeasures measures() const override { return {.board_pose = true}; }
+  pmcal::ObserverMeasures measures() const override { return {.board_pose = true}; }
 
   ObserverReport observe(const pmcal::ObserverContext& c, const cv::Mat& grey,
                          pmcal::Sample& sample, cv::Mat* overlay) const override {

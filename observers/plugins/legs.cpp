@@ -774,7 +774,7 @@ class LegsObserver final : public pmcal::Observer {
  public:
   std::string name() const override { return "legs"; }
   bool needs_setup() const override { return true; }
-  ObserverMeasures measures() const override { return {.rod_lines = true}; }
+  pmcal::ObserverMeasures measures() const override { return {.rod_lines = true}; }
 
   ObserverReport observe(const pmcal::ObserverContext& c, const cv::Mat& grey,
                          pmcal::Sample& sample, cv::Mat* overlay) const override {

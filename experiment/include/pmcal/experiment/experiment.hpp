@@ -33,14 +33,18 @@ struct ExperimentConfig {
   int image_threads = 0;      ///< observers' and renderer's threads (0: the campaign's)
 };
 
-/// The built-in default: the paper's I4 experiment (docs/experiments.md).
+/// The default experiment: the installed share/pmcal/experiments/default.yaml (a copy of
+/// the I4 package's experiment.yaml, docs/experiments.md); `file` stays empty.
 ExperimentConfig default_experiment(const PluginLoader& loader);
 /// Reads a configuration: the session's fields (parse_session) and methods,
 /// proposed, trials, noise_scales. Every error names the file, line and field,
 /// including unknown methods (whose plugins are loaded here).
 ExperimentConfig read_experiment_config(const PluginLoader& loader,
                                         const std::filesystem::path& file);
-/// The default configuration's YAML text (what default_experiment() parses).
+/// share/pmcal/experiments/default.yaml, of the build tree or the install (pmcal_data_file).
+std::filesystem::path default_experiment_file();
+/// The default configuration's YAML text (what default_experiment() parses); InputError
+/// naming the places looked in if the data file is not installed.
 const std::string& default_experiment_text();
 
 struct ExperimentOptions {
@@ -64,8 +68,9 @@ std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& c
 std::string merge_experiments(const std::vector<std::filesystem::path>& shard_dirs,
                               const std::filesystem::path& out, std::ostream* log = nullptr);
 
-/// The combinations a campaign compares: for the I4, the paper's four (Table I:
-/// L, H - D, S - q02/2, S - (q04 - q03)/2); otherwise those `report` identifies.
+/// The combinations a campaign compares: those of the `compared_combinations` of the
+/// mechanism's package report.yaml if it ships one (found on the default plugin search
+/// path); otherwise those `report` identifies.
 std::vector<Combination> compared_combinations(const std::string& mechanism,
                                                const IdentifiabilityReport* report);
 

@@ -34,6 +34,6 @@ rm "$work/moved/share/pmcal/mechanisms/gough/scene.yaml"
 if (cd "$work" && "$pmcal" render scene.yaml -o render2 >"$work/render2.log" 2>&1); then
   fail "a scene of a mechanism without scene.yaml was rendered"
 fi
-grep -qF "missing field 'camera_pose' (mechanism 'gough' has no built-in scene)" "$work/render2.log" ||
+grep -qF "missing field 'camera_pose' (mechanism 'gough' has no built-in scene: mechanism 'gough' ships no scene.yaml (looked for $work/moved/share/pmcal/mechanisms/gough/scene.yaml))" "$work/render2.log" ||
   { cat "$work/render2.log" >&2; fail "the refusal does not say why"; }
 echo "installed_packages_test: OK"

@@ -142,8 +142,10 @@ TEST_CASE("mechanism packages: a missing or broken package file is refused by na
                     Contains(fmt::format("ships no scene.yaml (looked for {})",
                                          (package / "scene.yaml").string())));
   CHECK_THROWS_WITH(parse_scene(YAML::Load("mechanism: h4\n"), "only.yaml", {}, loader),
-                    Contains("only.yaml: missing field 'camera_pose' (mechanism 'h4' has no "
-                             "built-in scene)"));
+                    Contains(fmt::format("only.yaml: missing field 'camera_pose' (mechanism 'h4' "
+                                         "has no built-in scene: mechanism 'h4' ships no "
+                                         "scene.yaml (looked for {}))",
+                                         (package / "scene.yaml").string())));
 
   // A broken scene.yaml is an error naming it, not taken for "no built-in scene".
   testing::write_file(package, "scene.yaml",

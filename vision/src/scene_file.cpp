@@ -190,11 +190,13 @@ Eigen::Isometry3d centred_board_pose(const BoardSpec& board, const Eigen::Isomet
 
 namespace {
 
+/// The built-in scene of a mechanism, or nothing and why.
+using BaseScene = std::function<std::optional<SceneFile>(const std::string&, std::string* why)>;
+
 /// The scene of `doc` over `base` (the mechanism's built-in scene) when there is one;
 /// without, camera_pose and board are required.
 SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
-                     const std::set<std::string>& extra_fields,
-                     const std::function<std::optional<SceneFile>(const std::string&)>& base) {
+                     const std::set<std::string>& extra_fields, const BaseScene& base) {
   PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: a scene must be a map with a 'mechanism'",
                      where(file, doc));
   std::set<std::string> known = {"mechanism", "geometry",   "parameters", "camera", "camera_pose",
@@ -213,7 +215,8 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
   const std::string mechanism = text(doc["mechanism"], file, "mechanism");
 
   // Fields not given keep the mechanism's built-in scene, if it has one.
-  std::optional<SceneFile> built_in = base(mechanism);
+  std::string no_base;
+  std::optional<SceneFile> built_in = base(mechanism, &no_base);
   const bool has_default = built_in.has_value();
   SceneFile s;
   if (built_in) {
@@ -224,8 +227,8 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
   }
   for (const char* required : {"camera_pose", "board"})
     PMCAL_THROW_UNLESS(has_default || doc[required], InputError,
-                       "{}: missing field '{}' (mechanism '{}' has no built-in scene)",
-                       file.string(), required, mechanism);
+                       "{}: missing field '{}' (mechanism '{}' has no built-in scene: {})",
+                       file.string(), required, mechanism, no_base);
 
   if (const YAML::Node g = doc["geometry"]) {
     const fs::path p = relative_to(file, text(g, file, "geometry"));
@@ -342,11 +345,12 @@ YAML::Node load_yaml(const fs::path& file) {
 
 SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
                       const std::set<std::string>& extra_fields, const PluginLoader& loader) {
-  return parse_over(doc, file, extra_fields, [&](const std::string& mechanism) {
+  return parse_over(doc, file, extra_fields, [&](const std::string& mechanism, std::string* why) {
     // A package's scene.yaml that fails to parse is an error, not "no built-in scene".
-    return mechanism_data_file(loader, mechanism, kSceneFile)
-               ? std::optional<SceneFile>(default_scene(mechanism, loader))
-               : std::nullopt;
+    if (mechanism_data_file(loader, mechanism, kSceneFile))
+      return std::optional<SceneFile>(default_scene(mechanism, loader));
+    *why = missing_mechanism_file(loader, mechanism, kSceneFile);
+    return std::optional<SceneFile>();
   });
 }
 
@@ -362,7 +366,10 @@ SceneFile default_scene(const std::string& mechanism, const PluginLoader& loader
                      missing_mechanism_file(loader, mechanism, kSceneFile));
   // The package's scene is complete: it is parsed over no other.
   SceneFile s = parse_over(load_yaml(*file), *file, {},
-                           [](const std::string&) { return std::optional<SceneFile>(); });
+                           [](const std::string&, std::string* why) {
+                             *why = "a built-in scene is parsed over none";
+                             return std::optional<SceneFile>();
+                           });
   PMCAL_THROW_UNLESS(s.mechanism == mechanism, InputError,
                      "{}: the built-in scene of mechanism '{}' names mechanism '{}'",
                      file->string(), mechanism, s.mechanism);

@@ -10,6 +10,8 @@ class LegsObserver final : public pmcal::Observer {
  public:
   std::string name() const override { return "legs"; }
   bool needs_setup() const override { return true; }
+  pmcal::ObserverMeasures measures() const override { return {.rod_lines = true}; }
+
   pmcal::ObserverReport observe(const pmcal::ObserverContext& context, const cv::Mat& grey,
                                 pmcal::Sample& sample, cv::Mat* overlay) const override {
     return pmcal::legs::observe_legs(context, grey, sample, overlay);

@@ -50,8 +50,9 @@ std::string evaluate(const MechanismModel& model, const ParameterSet& geometry,
     const Eigen::VectorXd input = table.numbers(row, columns);
     try {
       if (function == "ikm") {
-        out += csv_line(model.ikm(geometry.values(), input));
+        out += csv_line(ikm_within_strokes(model, geometry, input));
       } else if (function == "dkm") {
+        check_strokes(model, geometry.strokes(), input);
         out += csv_line(model.dkm(geometry.values(), input));
       } else {
         const Eigen::MatrixXd J = model.jacobian(geometry.values(), input);

@@ -57,9 +57,9 @@ IdentifiabilityReport report_for(const MechanismModel& model, const ParameterSet
   for (const auto& q : joints) samples.push_back(observe(model, xi, setup, q, "identification", opt.noise));
   const PoseBox box = model.workspace_box();
   const Eigen::VectorXd centre = (box.lower + box.upper) / 2;
-  for (const auto& q : rotation_set(model, xi, centre, model.pose_dim() - 1, 20))
+  for (const auto& q : rotation_set(model, geometry, centre, model.pose_dim() - 1, 20))
     samples.push_back(observe(model, xi, setup, q, std::string(sets::kBaseRotation), opt.noise));
-  for (const auto& q : equal_displacement_set(model, xi, centre, 0.2, 20))
+  for (const auto& q : equal_displacement_set(model, geometry, centre, 0.2, 20))
     samples.push_back(observe(model, xi, setup, q, std::string(sets::kBaseTranslation), opt.noise));
   FrameUnknowns unknowns;
   unknowns.reference = setup;
@@ -116,7 +116,7 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
     std::vector<Eigen::VectorXd> joints;
     for (std::size_t row = 0; row < table.rows(); ++row) {
       try {
-        joints.push_back(model->ikm(geometry.values(), table.numbers(row, columns)));
+        joints.push_back(ikm_within_strokes(*model, geometry, table.numbers(row, columns)));
       } catch (const WorkspaceError& e) {
         throw WorkspaceError(fmt::format("{}: {}", table.where(row), e.what()));
       }
@@ -130,7 +130,7 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
         *model, geometry, terms,
         [&] {
           std::vector<Eigen::VectorXd> q;
-          for (const auto& X : sample_workspace(*model, geometry.values(), 100, rng))
+          for (const auto& X : sample_workspace(*model, geometry, 100, rng))
             q.push_back(model->ikm(geometry.values(), X));
           return q;
         }(),

@@ -96,7 +96,7 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
   std::vector<Eigen::VectorXd> joints = file.joints;
   if (joints.empty()) {
     const PoseBox box = model->workspace_box();
-    joints.push_back(model->ikm(xi, (box.lower + box.upper) / 2));
+    joints.push_back(ikm_within_strokes(*model, geometry, (box.lower + box.upper) / 2));
   }
   // Everything is checked before the first file is written.
   for (std::size_t k = 0; k < joints.size(); ++k) {
@@ -105,6 +105,7 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
                        opt.scene.string(), k, joints[k].size(), file.mechanism,
                        model->num_actuators());
     try {
+      check_strokes(*model, geometry.strokes(), joints[k]);
       model->dkm(xi, joints[k]);
     } catch (const WorkspaceError& e) {
       throw WorkspaceError(

@@ -74,7 +74,7 @@ void BM_Gough(benchmark::State& state) {
   setup.X_CB = X_BC.inverse();
   std::mt19937_64 rng(3);
   std::vector<pmcal::Sample> samples;
-  for (const auto& X : pmcal::sample_workspace(model, xi, 60, rng)) {
+  for (const auto& X : pmcal::sample_workspace(model, model.nominal(), 60, rng)) {
     const Eigen::VectorXd q = model.ikm(xi, X);
     // Away from the stroke ends, where a noisy board pose would leave it.
     if (samples.size() == 30 || q.minCoeff() < 0.02 || q.maxCoeff() > 0.28) continue;

@@ -39,7 +39,7 @@ Fixture make_fixture() {
   f.model = std::make_shared<const Model>();
   f.xi = f.model->nominal().values();
   std::mt19937_64 rng(kSeed);
-  f.X = pmcal::sample_workspace(*f.model, f.xi, kPoses, rng);
+  f.X = pmcal::sample_workspace(*f.model, f.model->nominal(), kPoses, rng);
   for (const auto& X : f.X) f.q.push_back(f.model->ikm(f.xi, X));
   return f;
 }

@@ -63,12 +63,12 @@ inline std::vector<Sample> i4_session(const MechanismModel& model, const Paramet
   Eigen::VectorXd centre(4);
   centre << 0.75, 0.0, -0.6, 0.0;
   std::vector<Sample> samples;
-  for (const auto& q : rotation_set(model, xi, centre, 3, 20))
+  for (const auto& q : rotation_set(model, truth, centre, 3, 20))
     samples.push_back(observe(model, xi, setup, q, "base_rotation", noise));
-  for (const auto& q : equal_displacement_set(model, xi, centre, 0.4, 20))
+  for (const auto& q : equal_displacement_set(model, truth, centre, 0.4, 20))
     samples.push_back(observe(model, xi, setup, q, "base_translation", noise));
   std::mt19937_64 rng(seed);
-  for (const auto& X : sample_workspace(model, xi, identification_poses, rng))
+  for (const auto& X : sample_workspace(model, truth, identification_poses, rng))
     samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "identification", noise));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = std::to_string(k);
   return samples;

@@ -26,7 +26,7 @@ std::vector<Sample> session(std::uint64_t seed) {
   std::vector<Sample> samples = testing::i4_session(kModel, testing::i4_truth(), 20, seed, kNoise);
   std::mt19937_64 rng(seed + 100);
   const Eigen::VectorXd xi = testing::i4_truth().values();
-  for (const auto& X : sample_workspace(kModel, xi, 20, rng))
+  for (const auto& X : sample_workspace(kModel, testing::i4_truth(), 20, rng))
     samples.push_back(observe(kModel, xi, testing::i4_setup(), kModel.ikm(xi, X), "validation", kNoise));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = fmt::format("img{:03}", k);
   for (Sample& s : samples) add_noise(s, kNoise, rng);
@@ -168,7 +168,7 @@ TEST_CASE("pmcal calibrate --method legs4 runs the paper's four-step legs proced
   std::mt19937_64 rng(16);
   for (int a = 0; a < 4; ++a)
     for (double offset : {-0.15, 0.15})
-      for (const Eigen::VectorXd& q : locked_actuator_set(kModel, xi, centre, a, offset, 10)) {
+      for (const Eigen::VectorXd& q : locked_actuator_set(kModel, testing::i4_truth(), centre, a, offset, 10)) {
         Sample s = observe(kModel, xi, testing::i4_setup(), q, locked_set_name(a + 1), kNoise);
         add_noise(s, kNoise, rng);
         s.image = fmt::format("locked{}_{}", a, samples.size());

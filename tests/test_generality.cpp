@@ -56,14 +56,14 @@ std::vector<Sample> session(const MechanismModel& model, const ParameterSet& tru
   const VectorXd centre = (box.lower + box.upper) / 2;
   const NoiseLevels sigmas{1e-4, 5e-4, 1e-3, 1e-3};  // the weights; no noise is added
   std::vector<Sample> samples;
-  for (const auto& q : rotation_set(model, xi, centre, model.pose_dim() - 1, 10))
+  for (const auto& q : rotation_set(model, truth, centre, model.pose_dim() - 1, 10))
     samples.push_back(observe(model, xi, setup, q, "base_rotation", sigmas));
-  for (const auto& q : equal_displacement_set(model, xi, centre, 0.1, 10))
+  for (const auto& q : equal_displacement_set(model, truth, centre, 0.1, 10))
     samples.push_back(observe(model, xi, setup, q, "base_translation", sigmas));
   std::mt19937_64 rng(seed);
-  for (const auto& X : sample_workspace(model, xi, count, rng))
+  for (const auto& X : sample_workspace(model, truth, count, rng))
     samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "identification", sigmas));
-  for (const auto& X : sample_workspace(model, xi, 10, rng))
+  for (const auto& X : sample_workspace(model, truth, 10, rng))
     samples.push_back(observe(model, xi, setup, model.ikm(xi, X), "validation", sigmas));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = std::to_string(k);
   return samples;
@@ -98,7 +98,7 @@ TEST_CASE("Only the Gough-Stewart platform has Jacobian rows equal to its leg li
 TEST_CASE("H4 Jacobian from leg directions: the x, y and z columns of the model's", "[generality]") {
   const VectorXd xi = kH4.nominal().values();
   std::mt19937_64 rng(5);
-  for (const VectorXd& X : sample_workspace(kH4, xi, 10, rng)) {
+  for (const VectorXd& X : sample_workspace(kH4, kH4.nominal(), 10, rng)) {
     const std::vector<Rod> rods = kH4.legs(xi, X);
     std::vector<Eigen::Vector3d> u(4);
     for (int i = 0; i < 4; ++i) u[i] = (rods[2 * i].B - rods[2 * i].A).normalized();

@@ -20,7 +20,7 @@ constexpr int kPoses = 100;
 
 std::vector<VectorXd> random_poses(const MechanismModel& model, std::uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
-  return pmcal::sample_workspace(model, model.nominal().values(), count, rng);
+  return pmcal::sample_workspace(model, model.nominal(), count, rng);
 }
 
 /// Central differences of f: R^k -> R^r at x, one column per coordinate.
@@ -63,8 +63,6 @@ TEMPLATE_TEST_CASE("DKM and IKM invert each other on random workspace poses", "[
     // A joint vector that no IKM produced: perturb q by about 1 mm.
     VectorXd q2 = q;
     for (Eigen::Index i = 0; i < q2.size(); ++i) q2[i] += mm(rng);
-    const pmcal::PoseBox stroke = model.joint_limits();
-    if ((q2.array() < stroke.lower.array()).any() || (q2.array() > stroke.upper.array()).any()) continue;
     CHECK((model.ikm(xi, model.dkm(xi, q2, &X)) - q2).template lpNorm<Eigen::Infinity>() < 1e-10);
   }
 }
@@ -235,11 +233,18 @@ TEST_CASE("Poses outside the workspace and bad values are reported, not returned
   CHECK_THROWS_WITH(i4.dkm(xi, (VectorXd(4) << 0.0, -1.5, 0.0, -1.5).finished()),
                     Catch::Contains("no assembly"));
 
+  // The strokes are the geometry's: the kinematics reach past them, the checks refuse.
   const pmcal::gough::GoughModel gough;
+  const pmcal::ParameterSet g = gough.nominal();
   VectorXd Xg(6);
-  Xg << 0, 0, 1.2, 0, 0, 0;  // legs longer than l0 + stroke
-  CHECK_THROWS_WITH(gough.ikm(gough.nominal().values(), Xg), Catch::Contains("actuator stroke"));
-  CHECK_THROWS_AS(gough.dkm(gough.nominal().values(), VectorXd::Constant(6, 0.5)), pmcal::WorkspaceError);
+  Xg << 0, 0, 1.2, 0, 0, 0;  // legs at least 1.2 m long: q >= 0.45 m, past the 0.3 m stroke
+  CHECK((gough.ikm(g.values(), Xg).array() >= 1.2 - 0.75).all());
+  CHECK_THROWS_WITH(pmcal::ikm_within_strokes(gough, g, Xg),
+                    Catch::Contains("q1 = ") && Catch::Contains("outside the actuator stroke [0, 0.3]"));
+  const VectorXd q_long = VectorXd::Constant(6, 0.5);
+  CHECK((gough.ikm(g.values(), gough.dkm(g.values(), q_long)) - q_long).lpNorm<Eigen::Infinity>() < 1e-10);
+  CHECK_THROWS_AS(pmcal::check_strokes(gough, g.strokes(), q_long), pmcal::WorkspaceError);
+  CHECK_NOTHROW(pmcal::check_strokes(gough, g.strokes(), VectorXd::Constant(6, 0.3)));
 }
 
 TEMPLATE_TEST_CASE("pose_from_end_effector inverts end_effector, with exact derivatives",

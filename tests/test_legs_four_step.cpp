@@ -32,10 +32,10 @@ std::vector<Sample> session(const ParameterSet& truth, int per_value, int poses,
   std::vector<Sample> samples;
   for (int a = 0; a < 4; ++a)
     for (const double offset : {-0.15, 0.15})
-      for (const VectorXd& q : locked_actuator_set(kModel, xi, centre(), a, offset, per_value))
+      for (const VectorXd& q : locked_actuator_set(kModel, truth, centre(), a, offset, per_value))
         samples.push_back(observe(kModel, xi, setup, q, locked_set_name(a + 1), noise));
   std::mt19937_64 rng(seed);
-  for (const VectorXd& X : sample_workspace(kModel, xi, poses, rng))
+  for (const VectorXd& X : sample_workspace(kModel, truth, poses, rng))
     samples.push_back(
         observe(kModel, xi, setup, kModel.ikm(xi, X), std::string(sets::kIdentification), noise));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = std::to_string(k);
@@ -64,7 +64,7 @@ std::string error_of(F&& f) {
 TEST_CASE("locked_actuator_set holds the actuator and moves the legs", "[legs_four_step]") {
   const VectorXd xi = testing::i4_truth().values();
   const double q_lock = kModel.ikm(xi, centre())[2] + 0.1;
-  const auto joints = locked_actuator_set(kModel, xi, centre(), 2, 0.1, 8);
+  const auto joints = locked_actuator_set(kModel, testing::i4_truth(), centre(), 2, 0.1, 8);
   REQUIRE(joints.size() == 8);
   for (const VectorXd& q : joints) {
     CHECK(q[2] == q_lock);

@@ -123,7 +123,7 @@ TEST_CASE("built-in scenes see every rod and the whole board over the workspace"
     scene.camera = file.camera;
     scene.board = file.board;
     std::mt19937_64 rng(5);
-    for (const Eigen::VectorXd& X : sample_workspace(*model, scene.xi, 8, rng)) {
+    for (const Eigen::VectorXd& X : sample_workspace(*model, model->nominal(), 8, rng)) {
       scene.q = model->ikm(scene.xi, X);
       const Rendering r = render(scene, clean(1));
       INFO(model->name() << " at X = " << X.transpose());

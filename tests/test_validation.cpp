@@ -51,7 +51,9 @@ struct Session {
 Session validation_session(const Eigen::VectorXd& xi) {
   std::mt19937_64 rng(7);
   Session s;
-  s.poses = pmcal::sample_workspace(kModel, xi, 12, rng);
+  pmcal::ParameterSet geometry = kModel.nominal();
+  geometry.values() = xi;
+  s.poses = pmcal::sample_workspace(kModel, geometry, 12, rng);
   REQUIRE(s.poses.size() == 12);
   s.samples.push_back(observe(xi, s.poses[3], "other", "identification"));
   for (std::size_t k = 0; k < s.poses.size(); ++k) {

@@ -45,18 +45,16 @@ void throw_unreachable(const MechanismModel& model, const Eigen::VectorXd& X, in
                                    describe(X, &model.pose_names()), model.name(), leg));
 }
 
-void check_joint_limits(const MechanismModel& model, const Eigen::VectorXd& q,
-                        const Eigen::VectorXd* X) {
+void check_default_strokes(const MechanismModel& model) {
   const PoseBox limits = model.joint_limits();
-  for (Eigen::Index i = 0; i < q.size(); ++i) {
-    if (q[i] >= limits.lower[i] && q[i] <= limits.upper[i]) continue;
-    const std::string where =
-        X ? fmt::format("pose ({})", describe(*X, &model.pose_names())) : std::string("joint vector");
-    throw WorkspaceError(fmt::format("{} is outside the workspace of '{}': q{} = {} is outside "
-                                     "the actuator stroke [{}, {}]",
-                                     where, model.name(), i + 1, q[i], limits.lower[i],
-                                     limits.upper[i]));
-  }
+  const Eigen::Index n = model.num_actuators();
+  if (limits.lower.size() != n || limits.upper.size() != n)
+    throw Error(fmt::format("mechanism kernel '{}' declares {} and {} joint limits for {} actuators",
+                            model.name(), limits.lower.size(), limits.upper.size(), n));
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(limits.lower[i] < limits.upper[i]))
+      throw Error(fmt::format("mechanism kernel '{}': the stroke of q{} is [{}, {}], not lower < upper",
+                              model.name(), i + 1, limits.lower[i], limits.upper[i]));
 }
 
 void throw_no_assembly(const MechanismModel& model, const Eigen::VectorXd& q, const char* why) {
@@ -116,8 +114,31 @@ Eigen::VectorXd newton_dkm(const MechanismModel& model, const Eigen::VectorXd& x
 
 }  // namespace internal
 
+void check_strokes(const MechanismModel& model, const Strokes& strokes, const Eigen::VectorXd& q,
+                   const Eigen::VectorXd* X) {
+  PMCAL_THROW_UNLESS(strokes.lower.size() == q.size() && strokes.upper.size() == q.size(),
+                     InputError, "{} joint values but {} strokes for mechanism '{}'", q.size(),
+                     strokes.lower.size(), model.name());
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    if (q[i] >= strokes.lower[i] && q[i] <= strokes.upper[i]) continue;
+    const std::string where =
+        X ? fmt::format("pose ({})", describe(*X, &model.pose_names())) : std::string("joint vector");
+    throw WorkspaceError(fmt::format("{} is outside the workspace of '{}': q{} = {} is outside "
+                                     "the actuator stroke [{}, {}]",
+                                     where, model.name(), i + 1, q[i], strokes.lower[i],
+                                     strokes.upper[i]));
+  }
+}
+
+Eigen::VectorXd ikm_within_strokes(const MechanismModel& model, const ParameterSet& geometry,
+                                   const Eigen::VectorXd& X) {
+  const Eigen::VectorXd q = model.ikm(geometry.values(), X);
+  check_strokes(model, geometry.strokes(), q, &X);
+  return q;
+}
+
 std::vector<Eigen::VectorXd> sample_workspace(const MechanismModel& model,
-                                              const Eigen::VectorXd& xi, int count,
+                                              const ParameterSet& geometry, int count,
                                               std::mt19937_64& rng) {
   const PoseBox box = model.workspace_box();
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -128,7 +149,7 @@ std::vector<Eigen::VectorXd> sample_workspace(const MechanismModel& model,
     for (int j = 0; j < X.size(); ++j)
       X[j] = box.lower[j] + unit(rng) * (box.upper[j] - box.lower[j]);
     try {
-      model.ikm(xi, X);
+      ikm_within_strokes(model, geometry, X);
       poses.push_back(X);
     } catch (const WorkspaceError&) {
     }

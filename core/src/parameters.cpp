@@ -1,6 +1,9 @@
 #include "pmcal/core/parameters.hpp"
 
+#include <cassert>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <set>
 
 #include <fmt/ranges.h>
@@ -11,12 +14,27 @@
 
 namespace pmcal {
 
-ParameterSet::ParameterSet(std::string mechanism, std::vector<ParameterInfo> info)
-    : mechanism_(std::move(mechanism)), info_(std::move(info)), values_(info_.size()) {
+ParameterSet::ParameterSet(std::string mechanism, std::vector<ParameterInfo> info, Strokes strokes)
+    : mechanism_(std::move(mechanism)), info_(std::move(info)), values_(info_.size()),
+      strokes_(std::move(strokes)) {
+  assert(strokes_.lower.size() == strokes_.upper.size());
   for (std::size_t i = 0; i < info_.size(); ++i) {
     values_[static_cast<Eigen::Index>(i)] = info_[i].nominal;
     fixed_.push_back(info_[i].fixed);
   }
+}
+
+void ParameterSet::set_strokes(const Strokes& strokes, std::string_view source) {
+  const Eigen::Index n = strokes_.lower.size();
+  PMCAL_THROW_UNLESS(strokes.lower.size() == n && strokes.upper.size() == n, InputError,
+                     "{}: {} strokes (lower) and {} (upper) for mechanism '{}', which has {} "
+                     "actuators",
+                     source, strokes.lower.size(), strokes.upper.size(), mechanism_, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    PMCAL_THROW_UNLESS(strokes.lower[i] < strokes.upper[i], InputError,
+                       "{}: the stroke of q{} is [{}, {}]; it needs lower < upper, no NaN",
+                       source, i + 1, strokes.lower[i], strokes.upper[i]);
+  strokes_ = strokes;
 }
 
 std::optional<std::size_t> ParameterSet::find(std::string_view name) const {
@@ -71,6 +89,59 @@ std::vector<std::string> name_list(const YAML::Node& node, std::string_view sour
   return names;
 }
 
+/// One side of a stroke: a finite number, or ~ (null) for no limit.
+double stroke_side(const YAML::Node& node, double unlimited, std::string_view source,
+                   const std::string& field) {
+  if (node.IsNull()) return unlimited;
+  double value = 0.0;
+  const bool is_number = node.IsScalar() && YAML::convert<double>::decode(node, value);
+  PMCAL_THROW_UNLESS(is_number && std::isfinite(value), InputError,
+                     "{}: '{}' must hold finite numbers (or ~ for no limit), got '{}'",
+                     where(source, node), field, node.IsScalar() ? node.Scalar() : "a non-scalar");
+  return value;
+}
+
+/// `strokes: {q1: [lower, upper], ...}`, every actuator exactly once.
+Strokes parse_strokes(const YAML::Node& node, const ParameterSet& set, std::string_view source) {
+  const int n = set.num_actuators();
+  const std::string names = n > 0 ? fmt::format("q1 to q{}", n) : std::string("none");
+  PMCAL_THROW_UNLESS(node.IsMap(), InputError,
+                     "{}: 'strokes' must be a map of actuator: [lower, upper] ({})",
+                     where(source, node), names);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Strokes strokes{Eigen::VectorXd::Constant(n, std::nan("")), Eigen::VectorXd::Constant(n, std::nan(""))};
+  std::map<int, bool> seen;
+  for (const auto& entry : node) {
+    const auto name = entry.first.as<std::string>();
+    int i = 0;
+    for (int k = 1; k <= n; ++k)
+      if (name == fmt::format("q{}", k)) i = k;
+    PMCAL_THROW_UNLESS(i > 0, InputError,
+                       "{}: 'strokes': mechanism '{}' has no actuator '{}'; its actuators are {}",
+                       where(source, entry.first), set.mechanism(), name, names);
+    PMCAL_THROW_UNLESS(!seen[i], InputError, "{}: 'strokes' gives {} twice",
+                       where(source, entry.first), name);
+    seen[i] = true;
+    const std::string field = "strokes." + name;
+    PMCAL_THROW_UNLESS(entry.second.IsSequence() && entry.second.size() == 2, InputError,
+                       "{}: '{}' must be [lower, upper]", where(source, entry.second), field);
+    const double lower = stroke_side(entry.second[0], -inf, source, field);
+    const double upper = stroke_side(entry.second[1], inf, source, field);
+    PMCAL_THROW_UNLESS(lower < upper, InputError, "{}: '{}' is [{}, {}]: lower must be below upper",
+                       where(source, entry.second), field, lower, upper);
+    strokes.lower[i - 1] = lower;
+    strokes.upper[i - 1] = upper;
+  }
+  std::vector<std::string> missing;
+  for (int i = 1; i <= n; ++i)
+    if (!seen[i]) missing.push_back(fmt::format("q{}", i));
+  PMCAL_THROW_UNLESS(missing.empty(), InputError,
+                     "{}: 'strokes' gives {} of the {} actuators of '{}'; missing: {}",
+                     where(source, node), n - static_cast<int>(missing.size()), n, set.mechanism(),
+                     fmt::join(missing, ", "));
+  return strokes;
+}
+
 }  // namespace
 
 void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view source) {
@@ -82,11 +153,13 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
   }
   PMCAL_THROW_UNLESS(doc.IsMap(), InputError,
                      "{}: a geometry file is a map with 'mechanism' and 'parameters'", source);
-  static const std::set<std::string> kKnownFields = {"mechanism", "parameters", "fixed", "free"};
+  static const std::set<std::string> kKnownFields = {"mechanism", "parameters", "fixed", "free",
+                                                     "strokes"};
   for (const auto& field : doc) {
     const auto key = field.first.as<std::string>();
     PMCAL_THROW_UNLESS(kKnownFields.count(key), InputError,
-                       "{}: unknown field '{}' (expected mechanism, parameters, fixed, free)",
+                       "{}: unknown field '{}' (expected mechanism, parameters, fixed, free, "
+                       "strokes)",
                        where(source, field.first), key);
   }
   PMCAL_THROW_UNLESS(doc["mechanism"] && doc["mechanism"].IsScalar(), InputError,
@@ -121,8 +194,10 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
   }
   if (const YAML::Node node = doc["free"])
     for (const auto& name : name_list(node, source, "free")) fixed[index(name)] = false;
+  const Strokes strokes = doc["strokes"] ? parse_strokes(doc["strokes"], *this, source) : strokes_;
   values_ = values;
   fixed_ = fixed;
+  strokes_ = strokes;
 }
 
 void ParameterSet::load_yaml(const std::filesystem::path& file) {
@@ -141,6 +216,12 @@ std::string ParameterSet::to_yaml() const {
     if (fixed_[i]) fixed_names.push_back(info_[i].name);
   }
   out += fmt::format("fixed: [{}]\n", fmt::join(fixed_names, ", "));
+  const bool limited = (strokes_.lower.array().isFinite() || strokes_.upper.array().isFinite()).any();
+  if (!limited) return out;
+  out += "strokes:  # actuator strokes [lower, upper] in joint units (~: no limit); not identified\n";
+  const auto side = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("~"); };
+  for (Eigen::Index i = 0; i < strokes_.lower.size(); ++i)
+    out += fmt::format("  q{}: [{}, {}]\n", i + 1, side(strokes_.lower[i]), side(strokes_.upper[i]));
   return out;
 }
 

@@ -199,7 +199,7 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
 
 std::vector<Sample> session_joints(const SessionSpec& spec) {
   const MechanismModel& model = *spec.model;
-  const Eigen::VectorXd xi = spec.truth.values();
+  const ParameterSet& truth = spec.truth;
   const PoseBox box = model.workspace_box();
   const Eigen::VectorXd centre = (box.lower + box.upper) / 2;
   std::vector<Sample> samples;
@@ -212,29 +212,29 @@ std::vector<Sample> session_joints(const SessionSpec& spec) {
   // Rotation set: the last pose coordinate (for the I4, T) varies.
   const int rotation = model.pose_dim() - 1;
   if (spec.counts.base_rotation > 0)
-    for (const auto& q : rotation_set(model, xi, centre, rotation, spec.counts.base_rotation))
+    for (const auto& q : rotation_set(model, truth, centre, rotation, spec.counts.base_rotation))
       add(q, std::string(sets::kBaseRotation));
   if (spec.counts.base_translation > 0)
     for (const auto& q : equal_displacement_set(
-             model, xi, centre, 0.8 * (box.upper[0] - box.lower[0]), spec.counts.base_translation))
+             model, truth, centre, 0.8 * (box.upper[0] - box.lower[0]), spec.counts.base_translation))
       add(q, std::string(sets::kBaseTranslation));
   std::mt19937_64 rng(spec.seed);
-  for (const auto& X : sample_workspace(model, xi, spec.counts.identification, rng))
-    add(model.ikm(xi, X), std::string(sets::kIdentification));
+  for (const auto& X : sample_workspace(model, truth, spec.counts.identification, rng))
+    add(model.ikm(truth.values(), X), std::string(sets::kIdentification));
   if (spec.counts.validation > 0)
-    for (const auto& X : sample_workspace(model, xi, spec.counts.validation, rng))
-      add(model.ikm(xi, X), std::string(sets::kValidation));
+    for (const auto& X : sample_workspace(model, truth, spec.counts.validation, rng))
+      add(model.ikm(truth.values(), X), std::string(sets::kValidation));
   // Table III: poses along a straight line of one pose coordinate (by default the first: for the
   // I4, x_B).
   for (int k = 0; k < spec.counts.line; ++k) {
     Eigen::VectorXd X = centre;
     X[spec.line_axis] += spec.line_length * (static_cast<double>(k) / (spec.counts.line - 1) - 0.5);
-    add(model.ikm(xi, X), std::string(sets::kLine));
+    add(ikm_within_strokes(model, truth, X), std::string(sets::kLine));
   }
   if (spec.counts.locked > 0 && model.name() == "i4")
     for (int a = 0; a < model.num_actuators(); ++a)
       for (double offset : {-0.15, 0.15})
-        for (const auto& q : locked_actuator_set(model, xi, centre, a, offset, spec.counts.locked))
+        for (const auto& q : locked_actuator_set(model, truth, centre, a, offset, spec.counts.locked))
           add(q, locked_set_name(a + 1));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = fmt::format("{:04}.png", k);
   return samples;
@@ -266,7 +266,7 @@ void check_visibility(const SessionSpec& spec, const fs::path& file) {
   const PoseBox box = model.workspace_box();
   std::vector<Eigen::VectorXd> poses = {(box.lower + box.upper) / 2};
   std::mt19937_64 rng(7);
-  for (const auto& X : sample_workspace(model, xi, 8, rng)) poses.push_back(X);
+  for (const auto& X : sample_workspace(model, spec.truth, 8, rng)) poses.push_back(X);
   const auto inside = [&](const Eigen::Vector3d& p_B) {
     const auto px = spec.camera.project(spec.setup.X_CB * p_B);
     return px && (*px)[0] >= 0 && (*px)[1] >= 0 && (*px)[0] < spec.camera.width &&

@@ -138,7 +138,7 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   }
   std::mt19937_64 rng(1);
   std::vector<Sample> rich;
-  for (const Eigen::VectorXd& X : sample_workspace(model, xi0, 100, rng)) {
+  for (const Eigen::VectorXd& X : sample_workspace(model, nominal, 100, rng)) {
     Sample s = seen;
     s.q = model.ikm(xi0, X);
     rich.push_back(s);

@@ -309,6 +309,7 @@ Dataset read_dataset(const fs::path& dir, int num_actuators) {
   data.dir = dir;
   data.mechanism = m.mechanism;
   data.geometry_file = m.geometry;
+  data.joints_file = m.joints;
   data.camera_file = m.camera;
   data.image_dir = m.images;
   data.board = m.board;
@@ -317,6 +318,23 @@ Dataset read_dataset(const fs::path& dir, int num_actuators) {
   if (fs::is_regular_file(m.board_poses)) read_board_poses(m.board_poses, data, by_image);
   if (fs::is_regular_file(m.leg_lines)) read_leg_lines(m.leg_lines, data, by_image);
   return data;
+}
+
+void check_joint_strokes(const Dataset& data, const ParameterSet& geometry,
+                         std::string_view geometry_source) {
+  const Strokes& strokes = geometry.strokes();
+  for (const Sample& s : data.samples) {
+    PMCAL_THROW_UNLESS(s.q.size() == strokes.lower.size(), InputError,
+                       "{}: image '{}' has {} joint values, the geometry '{}' has {} strokes",
+                       data.joints_file.string(), s.image, s.q.size(), geometry_source,
+                       strokes.lower.size());
+    for (Eigen::Index i = 0; i < s.q.size(); ++i)
+      PMCAL_THROW_UNLESS(s.q[i] >= strokes.lower[i] && s.q[i] <= strokes.upper[i], InputError,
+                         "{}: image '{}': q{} = {} is outside its stroke [{}, {}] in the geometry "
+                         "'{}'",
+                         data.joints_file.string(), s.image, i + 1, s.q[i], strokes.lower[i],
+                         strokes.upper[i], geometry_source);
+  }
 }
 
 void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet& nominal) {

@@ -406,9 +406,10 @@ FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& n
 }
 
 std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
-                                                 const Eigen::VectorXd& xi,
+                                                 const ParameterSet& geometry,
                                                  const Eigen::VectorXd& X_centre, int actuator,
                                                  double q_lock_offset, int count) {
+  const Eigen::VectorXd& xi = geometry.values();
   assert(actuator >= 0 && actuator < model.num_actuators());
   assert(X_centre.size() == model.pose_dim() && model.pose_dim() >= 3);
   const double q_lock = model.ikm(xi, X_centre)[actuator] + q_lock_offset;
@@ -429,6 +430,7 @@ std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
                        "locked_actuator_set: pose {} cannot hold actuator {} at q = {:.6f} m", k,
                        actuator + 1, q_lock);
     q[actuator] = q_lock;  // exactly: the samples are grouped by this value
+    check_strokes(model, geometry.strokes(), q, &X);
     joints.push_back(q);
   }
   return joints;

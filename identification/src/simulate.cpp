@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
+
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/so3.hpp"
 
@@ -80,7 +82,7 @@ void add_noise(Sample& sample, const NoiseLevels& noise, std::mt19937_64& rng) {
   }
 }
 
-std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const Eigen::VectorXd& xi,
+std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const ParameterSet& geometry,
                                           const Eigen::VectorXd& X_centre, int rotation,
                                           int count) {
   const PoseBox box = model.workspace_box();
@@ -89,20 +91,26 @@ std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const Eig
     Eigen::VectorXd X = X_centre;
     const double t = count > 1 ? static_cast<double>(k) / (count - 1) : 0.5;
     X[rotation] = box.lower[rotation] + t * (box.upper[rotation] - box.lower[rotation]);
-    joints.push_back(model.ikm(xi, X));
+    joints.push_back(ikm_within_strokes(model, geometry, X));
   }
   return joints;
 }
 
 std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
-                                                    const Eigen::VectorXd& xi,
+                                                    const ParameterSet& geometry,
                                                     const Eigen::VectorXd& X_centre,
-                                                    double stroke, int count) {
-  const Eigen::VectorXd q0 = model.ikm(xi, X_centre);
+                                                    double span, int count) {
+  const Eigen::VectorXd q0 = ikm_within_strokes(model, geometry, X_centre);
   std::vector<Eigen::VectorXd> joints;
   for (int k = 0; k < count; ++k) {
     const double t = count > 1 ? static_cast<double>(k) / (count - 1) - 0.5 : 0.0;
-    joints.push_back(q0 + Eigen::VectorXd::Constant(q0.size(), t * stroke));
+    joints.push_back(q0 + Eigen::VectorXd::Constant(q0.size(), t * span));
+    try {
+      check_strokes(model, geometry.strokes(), joints.back());
+    } catch (const WorkspaceError& e) {
+      throw WorkspaceError(fmt::format("equal-displacement set ({} apart, pose {} of {}): {}", span,
+                                       k + 1, count, e.what()));
+    }
   }
   return joints;
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -250,11 +251,13 @@ std::string describe_pose(const MechanismModel& model, const Eigen::VectorXd& X)
   return fmt::format("{}", fmt::join(parts, ", "));
 }
 
-/// Stroke written in each actuator's <limit>: the declared one, or where the
-/// workspace box's corners and centre put the joint (a viewer's slider range; never read).
-std::vector<Writer::Limits> actuator_limits(const MechanismModel& model, const Eigen::VectorXd& xi,
+/// Stroke written in each actuator's <limit>: the geometry's, or on a side without a
+/// limit, where the workspace box's corners and centre put the joint (a viewer's
+/// slider range, marked by <unlimited_stroke>).
+std::vector<Writer::Limits> actuator_limits(const MechanismModel& model, const ParameterSet& geometry,
                                             const Eigen::VectorXd& q_ref) {
-  const PoseBox stroke = model.joint_limits();
+  const Strokes& stroke = geometry.strokes();
+  const Eigen::VectorXd& xi = geometry.values();
   const PoseBox box = model.workspace_box();
   const int n = model.num_actuators(), m = model.pose_dim();
   Eigen::VectorXd lo = q_ref, hi = q_ref;
@@ -387,6 +390,20 @@ UrdfHeader parse_header(std::string_view text, std::string_view source) {
   }
   if (values.empty()) header_error(source, "<reference_pose> has no <coordinate>");
   header.reference_pose = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
+  for (const TiXmlElement* u = pm->FirstChildElement("unlimited_stroke"); u;
+       u = u->NextSiblingElement("unlimited_stroke")) {
+    const char* joint = u->Attribute("joint");
+    const char* side = u->Attribute("side");
+    if (!joint || !side)
+      header_error(source, "an <unlimited_stroke> of <pmcal> lacks 'joint' or 'side'");
+    const std::string s = side;
+    if (s != "lower" && s != "upper" && s != "both")
+      header_error(source, fmt::format("<unlimited_stroke joint=\"{}\">: side '{}' is not lower, "
+                                       "upper or both",
+                                       joint, s));
+    if (!header.unlimited_strokes.emplace(joint, s).second)
+      header_error(source, fmt::format("<unlimited_stroke> names joint '{}' twice", joint));
+  }
   return header;
 }
 
@@ -683,6 +700,59 @@ void check_closures(const Reader& reader, const MechanismModel& model, const Urd
                     kEndEffector, gap, angle, describe_pose(model, X_ref), tol));
 }
 
+/// Which sides of each joint's <limit> the file writes (urdfdom reads a missing one as 0).
+struct DeclaredLimit {
+  bool lower = false, upper = false;
+};
+std::map<std::string, DeclaredLimit> declared_limits(std::string_view text) {
+  TiXmlDocument doc;
+  doc.Parse(std::string(text).c_str());  // parse_header has checked it
+  std::map<std::string, DeclaredLimit> out;
+  const TiXmlElement* robot = doc.RootElement();
+  for (const TiXmlElement* j = robot ? robot->FirstChildElement("joint") : nullptr; j;
+       j = j->NextSiblingElement("joint"))
+    if (const TiXmlElement* limit = j->FirstChildElement("limit"); limit && j->Attribute("name"))
+      out[j->Attribute("name")] = {limit->Attribute("lower") != nullptr,
+                                   limit->Attribute("upper") != nullptr};
+  return out;
+}
+
+/// The strokes the actuator joints carry (docs/urdf.md, Strokes): their <limit>, but
+/// none on a side that <unlimited_stroke> marks, and the kernel's default on a side
+/// the file does not write.
+Strokes read_strokes(const Reader& reader, const urdf::ModelInterface& urdf,
+                     const MechanismModel& model, const UrdfHeader& header, std::string_view text) {
+  const PoseBox defaults = model.joint_limits();
+  const std::map<std::string, DeclaredLimit> declared = declared_limits(text);
+  const int n = model.num_actuators();
+  Strokes strokes{defaults.lower, defaults.upper};
+  for (const auto& [joint, side] : header.unlimited_strokes) {
+    bool known = false;
+    for (int i = 0; i < n; ++i) known = known || joint == leg_name(i, "actuator");
+    if (!known)
+      reader.fail(fmt::format("<unlimited_stroke> names joint '{}', which is not an actuator "
+                              "(leg1_actuator to leg{}_actuator)",
+                              joint, n));
+  }
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    const std::string name = leg_name(i, "actuator");
+    const auto j = urdf.getJoint(name);  // Reader::read has checked that it exists
+    const auto d = declared.find(name);
+    if (j && j->limits && d != declared.end()) {
+      if (d->second.lower) strokes.lower[i] = j->limits->lower;
+      if (d->second.upper) strokes.upper[i] = j->limits->upper;
+    }
+    const auto u = header.unlimited_strokes.find(name);
+    if (u != header.unlimited_strokes.end() && u->second != "upper") strokes.lower[i] = -inf;
+    if (u != header.unlimited_strokes.end() && u->second != "lower") strokes.upper[i] = inf;
+    if (!(strokes.lower[i] < strokes.upper[i]))
+      reader.fail(fmt::format("joint '{}': the stroke [{}, {}] of its <limit> needs lower < upper",
+                              name, strokes.lower[i], strokes.upper[i]));
+  }
+  return strokes;
+}
+
 std::vector<std::string> actuator_values(const Eigen::VectorXd& q) {
   std::vector<std::string> out;
   for (Eigen::Index i = 0; i < q.size(); ++i)
@@ -709,9 +779,9 @@ std::string urdf_string(const MechanismModel& model, const ParameterSet& geometr
       options.reference_pose.size() ? options.reference_pose : workspace_centre(model);
   const UrdfGeometry g = model.urdf_geometry(xi, X_ref);
   check_description(model, g);
-  const Eigen::VectorXd q_ref = model.ikm(xi, X_ref);
+  const Eigen::VectorXd q_ref = ikm_within_strokes(model, geometry, X_ref);
   const Eigen::Isometry3d X_BE = model.end_effector(xi, X_ref);
-  const std::vector<Writer::Limits> limits = actuator_limits(model, xi, q_ref);
+  const std::vector<Writer::Limits> limits = actuator_limits(model, geometry, q_ref);
   const int carrier = carrier_leg(g);
 
   Writer w;
@@ -739,7 +809,16 @@ std::string urdf_string(const MechanismModel& model, const ParameterSet& geometr
   for (Eigen::Index j = 0; j < X_ref.size(); ++j)
     w.xml += fmt::format("      <coordinate name=\"{}\" value=\"{}\"/>\n",
                          escape(model.pose_names()[j]), num(X_ref[j]));
-  w.xml += "    </reference_pose>\n  </pmcal>\n";
+  w.xml += "    </reference_pose>\n";
+  const Strokes& strokes = geometry.strokes();
+  for (Eigen::Index i = 0; i < strokes.lower.size(); ++i) {
+    const bool lower = !std::isfinite(strokes.lower[i]), upper = !std::isfinite(strokes.upper[i]);
+    if (lower || upper)
+      w.xml += fmt::format("    <unlimited_stroke joint=\"{}\" side=\"{}\"/>\n",
+                           leg_name(static_cast<int>(i), "actuator"),
+                           lower && upper ? "both" : lower ? "lower" : "upper");
+  }
+  w.xml += "  </pmcal>\n";
   w.xml +=
       "  <material name=\"pmcal_actuator\"><color rgba=\"0.25 0.4 0.7 1\"/></material>\n"
       "  <material name=\"pmcal_rod\"><color rgba=\"0.8 0.8 0.82 1\"/></material>\n"
@@ -876,6 +955,12 @@ std::string urdf_string(const MechanismModel& model, const ParameterSet& geometr
                     "Urdf and FromUrdf do not invert each other",
                     model.name(), e.what()));
   }
+  for (Eigen::Index i = 0; i < strokes.lower.size(); ++i)
+    if (back.strokes().lower[i] != strokes.lower[i] || back.strokes().upper[i] != strokes.upper[i])
+      throw Error(fmt::format("mechanism '{}': the stroke of q{} is written as [{}, {}] to its "
+                              "URDF and reads back as [{}, {}]",
+                              model.name(), i + 1, strokes.lower[i], strokes.upper[i],
+                              back.strokes().lower[i], back.strokes().upper[i]));
   for (std::size_t k = 0; k < back.size(); ++k) {
     const double a = xi[static_cast<Eigen::Index>(k)],
                  b = back.values()[static_cast<Eigen::Index>(k)];
@@ -948,6 +1033,14 @@ ParameterSet parse_urdf(const MechanismModel& model, std::string_view text, std:
 
   ParameterSet geometry = model.nominal();
   geometry.values() = xi;
+  geometry.set_strokes(read_strokes(reader, *parsed, model, header, text), source);
+  try {
+    check_strokes(model, geometry.strokes(), model.ikm(xi, header.reference_pose),
+                  &header.reference_pose);
+  } catch (const WorkspaceError& e) {
+    reader.fail(fmt::format("the actuator <limit>s exclude the reference pose of <pmcal>: {}",
+                            e.what()));
+  }
   return geometry;
 }
 

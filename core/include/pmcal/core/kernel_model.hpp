@@ -20,7 +20,8 @@
 //     template <typename T> static void EndEffector(const T* xi, const T* X, T* p, T* R);
 //     static int RodLeg(int rod);
 //     static double RodRadius(const double* xi, int rod);
-//     // Optional: stroke of each actuator (default: unlimited).
+//     // Optional: default stroke of each actuator (default: unlimited); a geometry
+//     // carries its own (ParameterSet::strokes()), starting from these.
 //     static PoseBox JointLimits();
 //     // Optional: DKM (closed form, or a Newton of its own); nullptr on success,
 //     // otherwise why q has no assembly. Without it, a generic Newton is used.
@@ -98,8 +99,8 @@ void check_vector(const MechanismModel& model, const Eigen::VectorXd& v, int exp
                   const char* what, const std::vector<std::string>* names);
 [[noreturn]] void throw_unreachable(const MechanismModel& model, const Eigen::VectorXd& X,
                                     int leg);
-void check_joint_limits(const MechanismModel& model, const Eigen::VectorXd& q,
-                        const Eigen::VectorXd* X);
+/// Throws Error unless the kernel's default strokes have n entries, none NaN, lower < upper.
+void check_default_strokes(const MechanismModel& model);
 [[noreturn]] void throw_no_assembly(const MechanismModel& model, const Eigen::VectorXd& q,
                                     const char* why);
 [[noreturn]] void throw_no_urdf(const MechanismModel& model);
@@ -120,6 +121,7 @@ class KernelModel final : public MechanismModel {
       throw Error(fmt::format("mechanism kernel '{}' declares {} pose names and {} parameters, "
                               "but kPoseDim = {} and kParams = {}",
                               name_, pose_names_.size(), info_.size(), m, p));
+    internal::check_default_strokes(*this);
   }
 
   const std::string& name() const override { return name_; }
@@ -143,7 +145,6 @@ class KernelModel final : public MechanismModel {
     Eigen::VectorXd q(n);
     if (const int leg = K::Ikm(xi.data(), X.data(), q.data()))
       internal::throw_unreachable(*this, X, leg);
-    internal::check_joint_limits(*this, q, &X);
     if (dq_dxi) {
       using Jet = ceres::Jet<double, p>;
       std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
@@ -161,7 +162,6 @@ class KernelModel final : public MechanismModel {
                       Eigen::MatrixXd* dX_dxi = nullptr) const override {
     internal::check_vector(*this, xi, p, "geometry", nullptr);
     internal::check_vector(*this, q, n, "joint vector", nullptr);
-    internal::check_joint_limits(*this, q, nullptr);
     Eigen::VectorXd seed = X_seed ? *X_seed : Eigen::VectorXd((box_.lower + box_.upper) / 2);
     if (X_seed) internal::check_vector(*this, seed, m, "DKM seed", &pose_names_);
     Eigen::VectorXd X(m);

@@ -42,8 +42,10 @@ struct PoseBox {
 /// Kinematic model of a parallel mechanism with n actuators and an m-coordinate pose X.
 ///
 /// All functions take the geometry xi (ParameterSet::values(), in parameter_info()
-/// order). Poses outside the workspace throw WorkspaceError; wrong sizes or
-/// non-finite inputs throw InputError. Derivative outputs are filled when non-null.
+/// order). Poses a leg cannot reach throw WorkspaceError; wrong sizes or non-finite
+/// inputs throw InputError. Derivative outputs are filled when non-null. The
+/// actuators' strokes are not checked here: they are part of the geometry
+/// (ParameterSet::strokes()), checked by check_strokes() where one is at hand.
 class MechanismModel : public PluginObject {
  public:
   ~MechanismModel() override;
@@ -54,7 +56,8 @@ class MechanismModel : public PluginObject {
   virtual const std::vector<std::string>& pose_names() const = 0;
   virtual const std::vector<ParameterInfo>& parameter_info() const = 0;
   virtual PoseBox workspace_box() const = 0;
-  /// Actuator stroke [lower, upper] for each joint (+-inf where unlimited).
+  /// The kernel's default actuator strokes [lower, upper] (+-inf where unlimited),
+  /// which nominal() carries; a geometry file may change them.
   virtual PoseBox joint_limits() const = 0;
 
   /// Inverse kinematics q = IKM(xi, X); dq_dxi is n x p.
@@ -121,14 +124,26 @@ class MechanismModel : public PluginObject {
   /// agrees; import_urdf (pmcal/urdf.hpp) does, by describing the result again.
   virtual Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const = 0;
 
-  /// The nominal geometry, with the default fixed/free flags.
-  ParameterSet nominal() const { return ParameterSet(name(), parameter_info()); }
+  /// The nominal geometry, with the default fixed/free flags and strokes.
+  ParameterSet nominal() const {
+    const PoseBox limits = joint_limits();
+    return ParameterSet(name(), parameter_info(), Strokes{limits.lower, limits.upper});
+  }
 };
 
+/// Throws WorkspaceError naming the joint, its value and its stroke when a joint of q
+/// lies outside `strokes` (a geometry's); `X`, when given, is the pose q is for.
+void check_strokes(const MechanismModel& model, const Strokes& strokes, const Eigen::VectorXd& q,
+                   const Eigen::VectorXd* X = nullptr);
+
+/// q = IKM(geometry, X), every joint inside the geometry's strokes (else WorkspaceError).
+Eigen::VectorXd ikm_within_strokes(const MechanismModel& model, const ParameterSet& geometry,
+                                   const Eigen::VectorXd& X);
+
 /// `count` poses drawn uniformly from the workspace box, keeping only those the
-/// IKM reaches with every joint inside its stroke.
+/// IKM of `geometry` reaches with every joint inside the geometry's strokes.
 std::vector<Eigen::VectorXd> sample_workspace(const MechanismModel& model,
-                                              const Eigen::VectorXd& xi, int count,
+                                              const ParameterSet& geometry, int count,
                                               std::mt19937_64& rng);
 
 }  // namespace pmcal

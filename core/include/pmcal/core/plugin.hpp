@@ -11,7 +11,8 @@
 namespace pmcal {
 
 /// Bumped on any change that breaks plugins built against an older pmcal.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+/// 2: strokes moved from ikm()/dkm() into the geometry (ParameterSet::strokes()).
+inline constexpr std::uint32_t kPluginAbiVersion = 2;
 /// Bumped on additive changes; a plugin needing a newer API than the host is refused.
 inline constexpr std::uint32_t kPluginApiVersion = 1;
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pmcal/core/observations.hpp"
@@ -17,6 +18,7 @@ struct Dataset {
   std::filesystem::path dir;
   std::string mechanism;
   std::filesystem::path geometry_file;               ///< nominal geometry (ParameterSet YAML)
+  std::filesystem::path joints_file;                 ///< where the joint values were read
   std::optional<std::filesystem::path> camera_file;  ///< OpenCV intrinsics, carried along unread
   std::optional<std::filesystem::path> image_dir;    ///< where joints.csv's image files are
   std::optional<std::string> board;                  ///< board spec (vision/board.hpp), unread here
@@ -33,6 +35,13 @@ std::string read_dataset_mechanism(const std::filesystem::path& dir);
 /// and row, raised here. Directions u are normalised. Rod indices are checked to be
 /// >= 0 only: the caller checks them against MechanismModel::legs().size().
 Dataset read_dataset(const std::filesystem::path& dir, int num_actuators);
+
+/// Checks every sample's joint values against the strokes of `geometry` (read from
+/// `geometry_source`): InputError naming the joints file, the image, the joint, its
+/// value and the stroke. Encoders never leave the stroke: a value outside it means
+/// that the geometry's strokes or the dataset are wrong.
+void check_joint_strokes(const Dataset& data, const ParameterSet& geometry,
+                         std::string_view geometry_source);
 
 /// Writes dataset.yaml, geometry.yaml (from `nominal`), joints.csv, board_poses.csv
 /// and leg_lines.csv (header only when there is nothing to write), each atomically

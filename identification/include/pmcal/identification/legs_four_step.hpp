@@ -75,9 +75,9 @@ FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& n
 /// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
 /// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,
 /// dq_i/dX = 1, so one step is exact). Throws WorkspaceError if a pose is not
-/// reachable.
+/// reachable within the geometry's strokes.
 std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
-                                                 const Eigen::VectorXd& xi,
+                                                 const ParameterSet& geometry,
                                                  const Eigen::VectorXd& X_centre, int actuator,
                                                  double q_lock_offset, int count);
 

@@ -35,13 +35,14 @@ void add_noise(Sample& sample, const NoiseLevels& noise, std::mt19937_64& rng);
 
 /// Pose sets for the Jacobian method's base axes: `count` pure end-effector rotations
 /// about X_centre (varying pose coordinate `rotation`) and `count` equal displacements
-/// of every actuator from IKM(X_centre), spanning `stroke` metres.
-std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const Eigen::VectorXd& xi,
+/// of every actuator from IKM(X_centre), spanning `span` (joint units). Throws
+/// WorkspaceError if a joint value leaves the geometry's strokes.
+std::vector<Eigen::VectorXd> rotation_set(const MechanismModel& model, const ParameterSet& geometry,
                                           const Eigen::VectorXd& X_centre, int rotation,
                                           int count);
 std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
-                                                    const Eigen::VectorXd& xi,
+                                                    const ParameterSet& geometry,
                                                     const Eigen::VectorXd& X_centre,
-                                                    double stroke, int count);
+                                                    double span, int count);
 
 }  // namespace pmcal

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,9 @@ struct UrdfHeader {
   int convention = 0;
   std::vector<std::string> pose_names;
   Eigen::VectorXd reference_pose;
+  /// Actuator joints whose stroke has no limit on a side ("lower", "upper" or "both"),
+  /// from <unlimited_stroke>: their <limit> there is only a viewer's slider range.
+  std::map<std::string, std::string> unlimited_strokes;
 };
 
 /// Reads the <pmcal> element of a URDF (to learn which mechanism to load). Throws
@@ -57,11 +61,12 @@ struct UrdfImportOptions {
 };
 
 /// The geometry a URDF written after docs/urdf.md stands for, with the mechanism's
-/// default fixed/free flags: one call, for `pmcal urdf import` and for a command that
+/// default fixed/free flags and the strokes of the actuator joints' <limit>: one call, for `pmcal urdf import` and for a command that
 /// takes its nominal geometry from a URDF. Throws InputError naming the file and the
 /// element if the file is not XML, is not a URDF urdfdom reads, is for another
 /// mechanism, lacks a joint or link the convention needs, carries values that
-/// disagree, or has closure frames that do not meet at the reference pose.
+/// disagree, has closure frames that do not meet at the reference pose, or has an
+/// actuator limit with lower >= upper or that the reference pose leaves.
 ParameterSet import_urdf(const MechanismModel& model, const std::filesystem::path& file,
                          const UrdfImportOptions& options = {});
 

@@ -21,7 +21,7 @@ endfunction()
 
 pmcal_add_test(test_kinematics SOURCES test_kinematics.cpp
   LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
-pmcal_add_test(test_parameters SOURCES test_parameters.cpp LIBS pmcal::kernel_i4)
+pmcal_add_test(test_parameters SOURCES test_parameters.cpp LIBS pmcal::kernel_i4 pmcal::kernel_gough)
 pmcal_add_test(test_plugins SOURCES test_plugins.cpp LIBS pmcal::kernel_i4)
 pmcal_add_test(test_cli SOURCES test_cli.cpp)
 add_subdirectory(broken_plugins)

@@ -184,3 +184,47 @@ TEST_CASE("pmcal calibrate --method legs4 runs the paper's four-step legs proced
   CHECK((testing::i4_combinations(found) - testing::i4_combinations(testing::i4_truth())).cwiseAbs().maxCoeff() < 5e-3);
   fs::remove_all(dir);
 }
+
+TEST_CASE("pmcal calibrate carries the nominal strokes into the calibrated geometry, and refuses "
+          "joint values outside them",
+          "[calibrate][cli][strokes]") {
+  const std::vector<Sample> samples = session(17);
+  const fs::path dir = write_session("strokes", samples);
+  // Strokes just around every recorded joint value, with digits no short decimal has.
+  Eigen::VectorXd lo = samples.front().q, hi = samples.front().q;
+  for (const Sample& s : samples) {
+    lo = lo.cwiseMin(s.q);
+    hi = hi.cwiseMax(s.q);
+  }
+  ParameterSet nominal = kModel.nominal();
+  nominal.set_strokes({lo.array() - 1e-3 / 3, hi.array() + 1e-3 / 7});
+  nominal.save_yaml(dir / "strokes.yaml");
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  std::string err;
+  REQUIRE(run(fmt::format("calibrate '{}' --method ikm --geometry '{}' -o '{}'", dir.string(),
+                          (dir / "strokes.yaml").string(), (out / "result.yaml").string()),
+              &err) == 0);
+  ParameterSet calibrated = kModel.nominal();
+  calibrated.load_yaml(out / "result-geometry.yaml");
+  CHECK(calibrated.strokes().lower == nominal.strokes().lower);
+  CHECK(calibrated.strokes().upper == nominal.strokes().upper);
+  CHECK(calibrated.values() != nominal.values());  // the parameters were identified
+
+  // A stroke that leaves out the largest q2 of the dataset: refused before any work.
+  std::size_t widest = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    if (samples[k].q[1] == hi[1]) widest = k;
+  ParameterSet narrow = nominal;
+  pmcal::Strokes strokes = nominal.strokes();
+  strokes.upper[1] = hi[1] - 1e-6;
+  narrow.set_strokes(strokes);
+  narrow.save_yaml(dir / "narrow.yaml");
+  CHECK(run(fmt::format("calibrate '{}' --method ikm --geometry '{}' -o '{}'", dir.string(),
+                        (dir / "narrow.yaml").string(), (out / "narrow.yaml").string()),
+            &err) == 1);
+  CHECK_THAT(err, Catch::Contains("joints.csv") && Catch::Contains(fmt::format("image '{}'", samples[widest].image)) &&
+                      Catch::Contains("q2 = ") && Catch::Contains("narrow.yaml"));
+  CHECK_FALSE(fs::exists(out / "narrow.yaml"));
+  fs::remove_all(dir);
+}

@@ -130,3 +130,56 @@ TEST_CASE("pmcal identifiability finds the I4's four combinations and names what
   CHECK_THAT(gough.out, Catch::Contains("of 30 free parameters"));
   CHECK_THAT(gough.out, Catch::Contains("rank 18 of 30"));
 }
+
+TEST_CASE("pmcal eval refuses exactly the poses whose joints leave a geometry's narrower strokes",
+          "[cli][strokes]") {
+  // Poses of the gough box, all inside the default strokes [0, 0.3] m.
+  const std::string header = "x,y,z,rx,ry,rz\n";
+  const std::vector<std::string> rows = {"0,0,0.78,0,0,0",          "0.05,0,0.8,0,0,0.1",
+                                         "0,-0.05,0.82,0.05,0,0",    "-0.05,0.03,0.85,0,0.05,-0.1",
+                                         "0.02,0.02,0.88,0,0,0.15", "0,0,0.92,-0.1,0,0"};
+  std::string all = header;
+  for (const auto& r : rows) all += r + "\n";
+  const Run nominal = run_pmcal(fmt::format("eval gough ikm --input '{}'", write("g_poses.csv", all).string()));
+  REQUIRE(nominal.exit_code == 0);
+  const pmcal::CsvTable q_default = pmcal::CsvTable::parse(nominal.out, "default ikm");
+  REQUIRE(q_default.rows() == rows.size());
+
+  const double lower = 0.05, upper = 0.16;
+  std::string strokes;
+  for (int i = 1; i <= 6; ++i) strokes += fmt::format("{}q{}: [{}, {}]", i > 1 ? ", " : "", i, lower, upper);
+  const fs::path narrow = write("narrow.yaml", "mechanism: gough\nstrokes: {" + strokes + "}\n");
+  const std::vector<std::size_t> q_columns = q_default.columns({"q1", "q2", "q3", "q4", "q5", "q6"});
+  int refused = 0, accepted = 0;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    INFO(rows[r]);
+    const Eigen::VectorXd q = q_default.numbers(r, q_columns);
+    int first_out = 0;
+    for (int i = 6; i >= 1; --i)
+      if (q[i - 1] < lower || q[i - 1] > upper) first_out = i;
+    const fs::path one = write(fmt::format("g_pose{}.csv", r), header + rows[r] + "\n");
+    const Run run = run_pmcal(fmt::format("eval gough ikm --input '{}' --geometry '{}'", one.string(),
+                                          narrow.string()));
+    if (first_out > 0) {
+      ++refused;
+      CHECK(run.exit_code != 0);
+      CHECK(run.out.empty());
+      CHECK_THAT(run.err, Catch::Contains(fmt::format("q{} = ", first_out)) &&
+                              Catch::Contains("outside the actuator stroke [0.05, 0.16]"));
+      // Its joint values are refused by the DKM too, and accepted with the default strokes.
+      std::string joints = "q1,q2,q3,q4,q5,q6\n";
+      for (int i = 0; i < 6; ++i) joints += fmt::format("{}{}", i ? "," : "", q[i]);
+      const fs::path jf = write(fmt::format("g_joints{}.csv", r), joints + "\n");
+      CHECK(run_pmcal(fmt::format("eval gough dkm --input '{}' --geometry '{}'", jf.string(),
+                                  narrow.string())).exit_code != 0);
+      CHECK(run_pmcal(fmt::format("eval gough dkm --input '{}'", jf.string())).exit_code == 0);
+    } else {
+      ++accepted;
+      REQUIRE(run.exit_code == 0);
+      const pmcal::CsvTable got = pmcal::CsvTable::parse(run.out, "narrow ikm");
+      CHECK(got.numbers(0, got.columns({"q1", "q2", "q3", "q4", "q5", "q6"})) == q);
+    }
+  }
+  CHECK(refused > 0);  // both kinds of pose were tried
+  CHECK(accepted > 0);
+}

@@ -266,3 +266,39 @@ TEST_CASE("truth.tolerances.free draws every free parameter and leaves the fixed
   for (std::size_t i = 0; i < nominal.info().size(); ++i) free += !nominal.fixed(i);
   CHECK(moved == free - 1);
 }
+
+TEST_CASE("pmcal simulate draws joint values only inside the geometry's strokes",
+          "[experiment][cli][simulate][strokes]") {
+  const double lower = 0.1, upper = 0.2;  // inside the gough's default [0, 0.3] m
+  std::string strokes;
+  for (int i = 1; i <= 6; ++i) strokes += fmt::format("{}q{}: [{}, {}]", i > 1 ? ", " : "", i, lower, upper);
+  testing::write_file(scratch(), "narrow_strokes.yaml", "mechanism: gough\nstrokes: {" + strokes + "}\n");
+  const auto simulate = [&](const std::string& name, const std::string& geometry) {
+    const fs::path scene = testing::write_file(
+        scratch(), name + ".yaml",
+        "mechanism: gough\n" + geometry +
+            "pose_sets: {base_rotation: 0, base_translation: 0, identification: 30, validation: 10, "
+            "line: 0, locked: 0}\nmeasurement: direct\nseed: 3\n");
+    const fs::path out = scratch() / name;
+    const testing::Run r = run(fmt::format("simulate '{}' -o '{}'", scene.string(), out.string()));
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const Dataset data = read_dataset(out, 6);
+    REQUIRE(data.samples.size() == 40);
+    return data;
+  };
+  const auto outside = [&](const Dataset& data) {
+    int count = 0;
+    for (const Sample& s : data.samples) count += (s.q.array() < lower).any() || (s.q.array() > upper).any();
+    return count;
+  };
+  const Dataset narrow = simulate("narrow_session", "geometry: narrow_strokes.yaml\n");
+  CHECK(outside(narrow) == 0);
+  // With the default strokes the same draws leave the narrow ones: the strokes did the work.
+  const Dataset wide = simulate("wide_session", "");
+  CHECK(outside(wide) > 0);
+  for (const Sample& s : wide.samples) CHECK(((s.q.array() >= 0.0) && (s.q.array() <= 0.3)).all());
+  // The simulated robot's geometry carries the strokes.
+  const std::string truth_yaml = read_text_file(scratch() / "narrow_session" / "truth" / "geometry.yaml");
+  CHECK_THAT(truth_yaml, Catch::Contains("q6: [0.1, 0.2]"));
+}

@@ -1,8 +1,11 @@
 // Geometry files: round trip, subsets, flags, and every malformed-file error.
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <unistd.h>
 
+#include "gough_kernel.hpp"
 #include "i4_kernel.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
@@ -83,4 +86,76 @@ TEST_CASE("save_yaml writes atomically and load_yaml reads it back", "[parameter
   CHECK_THROWS_AS(read.load_yaml(dir / "missing.yaml"), InputError);
   CHECK_THROWS_WITH(geometry.save_yaml(dir / "no_such_dir" / "g.yaml"), Catch::Contains("cannot write"));
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Strokes default to the kernel's and survive a YAML round trip bit for bit", "[parameters][strokes]") {
+  // gough: legs 0.75 m to 1.05 m (docs/mechanisms/gough.md), so q in [0, 0.3] m.
+  ParameterSet gough = pmcal::gough::GoughModel().nominal();
+  REQUIRE(gough.num_actuators() == 6);
+  CHECK((gough.strokes().lower.array() == 0.0).all());
+  CHECK((gough.strokes().upper.array() == 0.3).all());
+  pmcal::Strokes narrow = gough.strokes();
+  for (int i = 0; i < 6; ++i) {
+    narrow.lower[i] = 0.01 * i + 1.0 / 3.0 * 1e-3;  // no short decimal form
+    narrow.upper[i] = 0.3 - 0.1 / 7;
+  }
+  narrow.lower[5] = -std::numeric_limits<double>::infinity();  // no limit below
+  gough.set_strokes(narrow);
+  const std::string yaml = gough.to_yaml();
+  CHECK_THAT(yaml, Catch::Contains("q6: [~, "));
+  ParameterSet read = pmcal::gough::GoughModel().nominal();
+  read.update_from_yaml(yaml, "round-trip");
+  CHECK(read.strokes().lower == narrow.lower);
+  CHECK(read.strokes().upper == narrow.upper);
+  CHECK(read.values() == gough.values());
+
+  // The I4 declares no stroke: nothing written, unlimited read back.
+  ParameterSet i4 = i4_nominal();
+  CHECK_THAT(i4.to_yaml(), !Catch::Contains("strokes"));
+  CHECK(i4.strokes().lower.size() == 4);
+  CHECK(i4.strokes().lower.array().isInf().all());
+  i4.update_from_yaml("mechanism: i4\nstrokes: {q1: [-0.5, 0.5], q2: [~, 0.5], q3: [0, ~], q4: [~, ~]}\n",
+                      "i4.yaml");
+  CHECK(i4.strokes().lower[0] == -0.5);
+  CHECK(i4.strokes().upper[1] == 0.5);
+  CHECK(std::isinf(i4.strokes().lower[1]));
+  CHECK(std::isinf(i4.strokes().upper[2]));
+  ParameterSet back = i4_nominal();
+  back.update_from_yaml(i4.to_yaml(), "i4 round trip");
+  CHECK(back.strokes().lower == i4.strokes().lower);
+  CHECK(back.strokes().upper == i4.strokes().upper);
+}
+
+TEST_CASE("Bad strokes are refused naming the file and the field", "[parameters][strokes]") {
+  ParameterSet geometry = pmcal::gough::GoughModel().nominal();
+  const pmcal::Strokes before = geometry.strokes();
+  const std::string five = "q1: [0, 0.3], q2: [0, 0.3], q3: [0, 0.3], q4: [0, 0.3], q5: [0, 0.3]";
+  const auto fails = [&](const std::string& strokes, const std::string& expected) {
+    const std::string yaml = "mechanism: gough\nparameters: {l0_1: 0.8}\nstrokes: {" + strokes + "}\n";
+    CHECK_THROWS_WITH(geometry.update_from_yaml(yaml, "g.yaml"),
+                      Catch::Contains("g.yaml:3") && Catch::Contains(expected));
+    CHECK(geometry.strokes().lower == before.lower);  // nothing half-applied
+    CHECK(geometry.strokes().upper == before.upper);
+    CHECK(geometry.value("l0_1") == 0.75);
+  };
+  fails(five + ", q6: [.nan, 0.3]", "'strokes.q6' must hold finite numbers (or ~ for no limit), got '.nan'");
+  fails(five + ", q6: [0, .inf]", "'strokes.q6' must hold finite numbers");
+  fails(five + ", q6: [0, wide]", "got 'wide'");
+  fails(five + ", q6: [0.3, 0.1]", "'strokes.q6' is [0.3, 0.1]: lower must be below upper");
+  fails(five + ", q6: [0.2, 0.2]", "lower must be below upper");
+  fails(five + ", q6: [0.1]", "'strokes.q6' must be [lower, upper]");
+  fails(five, "'strokes' gives 5 of the 6 actuators of 'gough'; missing: q6");
+  fails(five + ", q6: [0, 0.3], q7: [0, 0.3]", "no actuator 'q7'; its actuators are q1 to q6");
+  fails(five + ", x1: [0, 0.3]", "no actuator 'x1'");
+  fails(five + ", q06: [0, 0.3]", "no actuator 'q06'");
+  CHECK_THROWS_WITH(geometry.update_from_yaml("mechanism: gough\nstrokes: [0, 0.3]\n", "g.yaml"),
+                    Catch::Contains("g.yaml:2") && Catch::Contains("'strokes' must be a map"));
+
+  // The same checks guard set_strokes.
+  pmcal::Strokes bad = before;
+  bad.upper[2] = std::nan("");
+  CHECK_THROWS_WITH(geometry.set_strokes(bad, "api"), Catch::Contains("api: the stroke of q3"));
+  bad = before;
+  bad.lower.resize(5);
+  CHECK_THROWS_AS(geometry.set_strokes(bad), InputError);
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -564,4 +565,86 @@ TEST_CASE("pmcal urdf rejects bad input with a named reason and writes no file",
                       urdf.string()),
           urdf, "outside the workspace");
   rejects("urdf import /no/such/file.urdf -o out.yaml", dir / "out.yaml", "/no/such/file.urdf");
+}
+
+namespace {
+/// `text` with the <limit .../> of joint `joint` replaced by `limit`.
+std::string with_limit(const std::string& text, const std::string& joint, const std::string& limit) {
+  const std::size_t at = text.find(fmt::format("<joint name=\"{}\"", joint));
+  REQUIRE(at != std::string::npos);
+  const std::size_t from = text.find("<limit ", at), to = text.find("/>", from);
+  REQUIRE(from < text.find("</joint>", at));
+  return text.substr(0, from) + limit + text.substr(to + 2);
+}
+}  // namespace
+
+TEST_CASE("strokes go out as each actuator's <limit> and come back bit for bit", "[urdf][strokes]") {
+  const Models models;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (const MechanismModel* model : models.all()) {
+    INFO(model->name());
+    ParameterSet geometry = perturbed(*model, 4);
+    const pmcal::PoseBox box = model->workspace_box();
+    const VectorXd q_ref = model->ikm(geometry.values(), (box.lower + box.upper) / 2);
+    pmcal::Strokes strokes = geometry.strokes();
+    for (int i = 0; i < model->num_actuators(); ++i) {
+      strokes.lower[i] = q_ref[i] - 0.01 - 1e-3 / (3 + i);  // no short decimal form
+      strokes.upper[i] = q_ref[i] + 0.02 + 1e-3 / 7;
+    }
+    strokes.lower[1] = -inf;  // one side without a limit
+    geometry.set_strokes(strokes);
+    const std::string text = pmcal::urdf_string(*model, geometry);
+
+    // urdfdom itself reads the strokes from the actuator joints.
+    const auto urdf = urdf::parseURDF(text);
+    REQUIRE(urdf);
+    for (int i = 0; i < model->num_actuators(); ++i) {
+      const auto joint = urdf->getJoint(fmt::format("leg{}_actuator", i + 1));
+      REQUIRE(joint);
+      REQUIRE(joint->limits);
+      if (i != 1) CHECK(joint->limits->lower == strokes.lower[i]);
+      CHECK(joint->limits->upper == strokes.upper[i]);
+    }
+    // Leg 2's lower side is a viewer's range, marked as no limit.
+    CHECK(std::isfinite(urdf->getJoint("leg2_actuator")->limits->lower));
+    CHECK_THAT(text, Catch::Contains(R"(<unlimited_stroke joint="leg2_actuator" side="lower"/>)"));
+
+    const ParameterSet back = pmcal::parse_urdf(*model, text, "strokes.urdf");
+    CHECK(back.strokes().lower == strokes.lower);
+    CHECK(back.strokes().upper == strokes.upper);
+  }
+  // The defaults: the Gough's [0, 0.3] m as limits, the I4's none at all.
+  const auto gough = urdf::parseURDF(pmcal::urdf_string(models.gough, models.gough.nominal()));
+  REQUIRE(gough);
+  CHECK(gough->getJoint("leg4_actuator")->limits->lower == 0.0);
+  CHECK(gough->getJoint("leg4_actuator")->limits->upper == 0.3);
+  const std::string i4 = pmcal::urdf_string(models.i4, models.i4.nominal());
+  CHECK_THAT(i4, Catch::Contains(R"(<unlimited_stroke joint="leg4_actuator" side="both"/>)"));
+  CHECK(pmcal::parse_urdf(models.i4, i4, "i4.urdf").strokes().upper.array().isInf().all());
+}
+
+TEST_CASE("a URDF limit without a side keeps the default there; a bad one is refused", "[urdf][strokes]") {
+  const Models models;
+  const std::string gough = pmcal::urdf_string(models.gough, models.gough.nominal());
+  const auto import = [&](const std::string& text) {
+    return pmcal::parse_urdf(models.gough, text, "edited.urdf");
+  };
+  // No upper attribute: urdfdom would read 0; the kernel's 0.3 m is kept.
+  const ParameterSet lower_only =
+      import(with_limit(gough, "leg3_actuator", R"(<limit lower="0.01" effort="0" velocity="0"/>)"));
+  CHECK(lower_only.strokes().lower[2] == 0.01);
+  CHECK(lower_only.strokes().upper[2] == 0.3);
+  CHECK(lower_only.strokes().upper[1] == 0.3);
+  const auto refuses = [&](const std::string& text, const std::string& reason) {
+    CHECK_THROWS_WITH(import(text), Catch::Contains("URDF 'edited.urdf'") && Catch::Contains(reason));
+  };
+  refuses(with_limit(gough, "leg3_actuator", R"(<limit lower="0.3" upper="0.1" effort="0" velocity="0"/>)"),
+          "joint 'leg3_actuator': the stroke [0.3, 0.1] of its <limit> needs lower < upper");
+  // At the reference pose (the workspace centre, z = 0.85 m) every leg is out by more than 0.01 m.
+  refuses(with_limit(gough, "leg3_actuator", R"(<limit lower="0" upper="0.01" effort="0" velocity="0"/>)"),
+          "the actuator <limit>s exclude the reference pose");
+  std::string marked = gough;
+  marked.replace(marked.find("</reference_pose>"), 17,
+                 "</reference_pose><unlimited_stroke joint=\"leg3_A1\" side=\"both\"/>");
+  refuses(marked, "<unlimited_stroke> names joint 'leg3_A1', which is not an actuator");
 }

@@ -11,7 +11,9 @@
 namespace pmcal {
 
 /// Bumped on any change that breaks plugins built against an older pmcal.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: Observer::measures()
+/// 2: Observer::measures(); strokes in the geometry (ParameterSet::strokes()), not in
+///    ikm()/dkm(); MechanismModel::ikm's dq/dX; method plugins.
+inline constexpr std::uint32_t kPluginAbiVersion = 2;
 /// Bumped on additive changes; a plugin needing a newer API than the host is refused.
 inline constexpr std::uint32_t kPluginApiVersion = 1;
 

@@ -138,13 +138,26 @@ class KernelModel final : public MechanismModel {
   }
 
   Eigen::VectorXd ikm(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
-                      Eigen::MatrixXd* dq_dxi = nullptr) const override {
+                      Eigen::MatrixXd* dq_dxi = nullptr,
+                      Eigen::MatrixXd* dq_dX = nullptr) const override {
     check_xi_X(xi, X);
     Eigen::VectorXd q(n);
     if (const int leg = K::Ikm(xi.data(), X.data(), q.data()))
       internal::throw_unreachable(*this, X, leg);
     internal::check_joint_limits(*this, q, &X);
-    if (dq_dxi) {
+    if (dq_dX) {
+      using Jet = ceres::Jet<double, p + m>;
+      std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
+      std::array<Jet, m> X_j = seed_jets<Jet, m>(X, p);
+      std::array<Jet, n> q_j;
+      K::Ikm(xi_j.data(), X_j.data(), q_j.data());
+      if (dq_dxi) dq_dxi->resize(n, p);
+      dq_dX->resize(n, m);
+      for (int i = 0; i < n; ++i) {
+        if (dq_dxi) dq_dxi->row(i) = q_j[i].v.template head<p>().transpose();
+        dq_dX->row(i) = q_j[i].v.template tail<m>().transpose();
+      }
+    } else if (dq_dxi) {
       using Jet = ceres::Jet<double, p>;
       std::array<Jet, p> xi_j = seed_jets<Jet, p>(xi, 0);
       std::array<Jet, m> X_j = constant_jets<Jet, m>(X);

@@ -57,9 +57,12 @@ class MechanismModel : public PluginObject {
   /// Actuator stroke [lower, upper] for each joint (+-inf where unlimited).
   virtual PoseBox joint_limits() const = 0;
 
-  /// Inverse kinematics q = IKM(xi, X); dq_dxi is n x p.
+  /// Inverse kinematics q = IKM(xi, X); dq_dxi is n x p. dq_dX (n x m) is the IKM's
+  /// own derivative, by automatic differentiation: what jacobian() must equal
+  /// (pmcal/core/testing/check_mechanism.hpp checks it).
   virtual Eigen::VectorXd ikm(const Eigen::VectorXd& xi, const Eigen::VectorXd& X,
-                              Eigen::MatrixXd* dq_dxi = nullptr) const = 0;
+                              Eigen::MatrixXd* dq_dxi = nullptr,
+                              Eigen::MatrixXd* dq_dX = nullptr) const = 0;
 
   /// Direct kinematics X = DKM(xi, q): closed form where the mechanism has one,
   /// otherwise Newton from `X_seed` (the workspace centre if null). dX_dxi is m x p,

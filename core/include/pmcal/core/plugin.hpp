@@ -11,7 +11,7 @@
 namespace pmcal {
 
 /// Bumped on any change that breaks plugins built against an older pmcal.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: ikm() gives dq/dX
 /// Bumped on additive changes; a plugin needing a newer API than the host is refused.
 inline constexpr std::uint32_t kPluginApiVersion = 1;
 

@@ -3,6 +3,7 @@
 # Every other library and every plugin builds on it.
 add_library(pmcal_core SHARED
   src/camera_pose.cpp
+  src/check_mechanism.cpp
   src/csv.cpp
   src/error.cpp
   src/io.cpp

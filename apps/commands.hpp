@@ -31,6 +31,7 @@ Action add_render_command(CLI::App& app, const Globals& globals);
 Action add_observe_command(CLI::App& app, const Globals& globals);
 Action add_simulate_command(CLI::App& app, const Globals& globals);
 Action add_experiment_command(CLI::App& app, const Globals& globals);
+Action add_check_command(CLI::App& app, const Globals& globals);
 
 /// The mechanism's nominal geometry, or the YAML file's when `file` is not empty.
 ParameterSet load_geometry(const MechanismModel& model, const std::filesystem::path& file);

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add(pmcal::cli::add_observe_command(app, globals));
   add(pmcal::cli::add_simulate_command(app, globals));
   add(pmcal::cli::add_experiment_command(app, globals));
+  add(pmcal::cli::add_check_command(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -63,3 +63,4 @@ pmcal_add_test(test_legs_visibility SOURCES test_legs_visibility.cpp LIBS pmcal:
 pmcal_add_test(test_legs_edges SOURCES test_legs_edges.cpp LIBS pmcal::legs)
 pmcal_add_test(test_legs_profile SOURCES test_legs_profile.cpp LIBS pmcal::legs)
 pmcal_add_test(test_legs_axis SOURCES test_legs_axis.cpp LIBS pmcal::legs)
+pmcal_add_test(test_legs_strip SOURCES test_legs_strip.cpp LIBS pmcal::legs)

@@ -41,7 +41,10 @@ AxisEstimate assemble_axis(const LineFit& l1, const LineFit& l2, const Eigen::Ve
       std::abs(p.normalized().dot(J.bottomRows<3>() * width_mode)))
     std::swap(width_mode, shift_mode);
   cov_lines += std::pow(kWidthBiasPx / f, 2) * width_mode * width_mode.transpose();
-  axis.cov = J * cov_lines * J.transpose();
+  // Constructed, not assigned: Eigen evaluates an assigned product through a temporary,
+  // which changed the last bit of some entries.
+  const Eigen::Matrix<double, 6, 6> cov = J * cov_lines * J.transpose();
+  axis.cov = cov;
   axis.var_u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(axis.cov.topLeftCorner<3, 3>())
                    .eigenvalues()(2);
   axis.var_p = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(axis.cov.bottomRightCorner<3, 3>())

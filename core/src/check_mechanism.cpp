@@ -618,7 +618,9 @@ MechanismCheckReport check_mechanism(const MechanismModel& model, const VectorXd
   Recorder sampling("sample_workspace: reachable poses", options);
   try {
     std::mt19937_64 rng(options.seed);
-    report.poses = sample_workspace(model, xi, options.poses, rng);
+    ParameterSet geometry = model.nominal();  // the kernel's default strokes
+    geometry.values() = xi;
+    report.poses = sample_workspace(model, geometry, options.poses, rng);
   } catch (const std::exception& e) {
     sampling.fail(e.what());
   }

@@ -57,7 +57,8 @@ struct BoardDetection {
 bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int cols, int rows);
 
 /// Finds the board in an 8-bit grey image. nullopt when it is not found, or only
-/// partly for a chessboard, or when `time_budget_s` runs out (a fast pre-check
+/// partly for a chessboard, or when `time_budget_s` (CPU seconds of the calling
+/// thread) runs out (a fast pre-check
 /// rejects images without a board first).
 std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec& spec,
                                            double time_budget_s = 0.5);

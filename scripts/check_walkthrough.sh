@@ -30,7 +30,7 @@ cp -r "$source_dir" "$work/rpr3"
 run cmake -S "$work/rpr3" -B "$work/rpr3/build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release
 run cmake --build "$work/rpr3/build" -j2
 run cmake --install "$work/rpr3/build" --prefix "$work/rpr3-prefix"
-plugin_dir=$(find "$work/rpr3-prefix" -name pmcal_mechanism_rpr3.so -printf '%h\n' | head -1)
+plugin_dir=$(find "$work/rpr3-prefix" -name pmcal_mechanism_rpr3.so -printf '%h\n' -quit)
 [[ -n "$plugin_dir" ]] || fail "the install made no pmcal_mechanism_rpr3.so"
 for f in scene.yaml experiment.yaml; do
   [[ -f "$work/rpr3-prefix/share/pmcal/mechanisms/rpr3/$f" ]] ||

@@ -8,7 +8,7 @@
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
-#include "pmcal/identification/legs_four_step.hpp"
+#include "pmcal/identification/method.hpp"
 #include "pmcal/urdf/urdf.hpp"
 
 namespace pmcal::cli {
@@ -44,15 +44,10 @@ std::string gaps_yaml(const char* key, const DisplacementGaps& g) {
                      format_double(g.stats.mean), format_double(g.stats.rms), format_double(g.stats.max_abs));
 }
 
-/// The result file: every figure of the run, in SI units.
-std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
-                        const std::filesystem::path& dataset, const std::string& geometry_file) {
-  const Identification& id = r.identification;
-  std::string out = fmt::format("# pmcal calibrate: {} method on {}\nmechanism: {}\nmethod: {}\n",
-                                r.method, dataset.string(), model.name(), r.method);
-  out += fmt::format("dataset: {}\ngeometry: {}\nidentification_poses: {}\n", dataset.string(),
-                     geometry_file, r.poses);
-  out += "identified:  # the base parameters; the others keep their nominal values\n";
+/// The least-squares part of the result file: base parameters with their sd,
+/// combinations, correlation, observability and residuals.
+std::string identification_yaml(const Identification& id) {
+  std::string out = "identified:  # the base parameters; the others keep their nominal values\n";
   const Eigen::VectorXd sd = id.standard_deviations();
   for (std::size_t i = 0; i < id.estimated.size(); ++i) {
     const auto k = id.estimated[i];
@@ -81,20 +76,53 @@ std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
                      "downweighted_blocks: {}}}\n",
                      id.residuals, format_double(id.initial_cost), format_double(id.final_cost),
                      format_double(id.variance_factor), id.downweighted.size());
-  if (r.gaps_identified.stats.count > 0) {
-    out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", r.validation_set);
-    out += gaps_yaml("nominal", r.gaps_nominal);
-    out += gaps_yaml("identified", r.gaps_identified);
-    if (r.prediction_identified)
-      out += fmt::format("  prediction:  # board positions on held-out poses, measured vs DKM (m)\n"
-                         "    nominal: {{mean: {}, rms: {}, max: {}}}\n    identified: {{mean: {}, rms: {}, max: {}}}\n",
-                         format_double(r.prediction_nominal->stats.mean), format_double(r.prediction_nominal->stats.rms),
-                         format_double(r.prediction_nominal->stats.max_abs), format_double(r.prediction_identified->stats.mean),
-                         format_double(r.prediction_identified->stats.rms), format_double(r.prediction_identified->stats.max_abs));
-    if (r.line_identified)
-      out += fmt::format("  straightness: {{nominal_rms: {}, identified_rms: {}}}\n",
-                         format_double(r.line_nominal->rms), format_double(r.line_identified->rms));
+  return out;
+}
+
+/// A method without covariance: its estimates and its own diagnostics.
+std::string estimates_yaml(const MethodResult& r, const ParameterSet& nominal) {
+  std::string out = "identified:  # the others keep their nominal values\n";
+  for (const std::string& name : r.estimated)
+    out += fmt::format("  {}: {{value: {}, nominal: {}}}\n", name, format_double(r.geometry.value(name)),
+                       format_double(nominal.value(name)));
+  out += fmt::format("covariance: none  # the '{}' method gives no covariance\n", r.method);
+  return out;
+}
+
+std::string validation_yaml(const CalibrationValidation& v) {
+  if (v.gaps_identified.stats.count == 0) return "";
+  std::string out = fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", v.validation_set);
+  out += gaps_yaml("nominal", v.gaps_nominal);
+  out += gaps_yaml("identified", v.gaps_identified);
+  if (v.prediction_identified)
+    out += fmt::format("  prediction:  # board positions on held-out poses, measured vs DKM (m)\n"
+                       "    nominal: {{mean: {}, rms: {}, max: {}}}\n    identified: {{mean: {}, rms: {}, max: {}}}\n",
+                       format_double(v.prediction_nominal->stats.mean), format_double(v.prediction_nominal->stats.rms),
+                       format_double(v.prediction_nominal->stats.max_abs), format_double(v.prediction_identified->stats.mean),
+                       format_double(v.prediction_identified->stats.rms), format_double(v.prediction_identified->stats.max_abs));
+  if (v.line_identified)
+    out += fmt::format("  straightness: {{nominal_rms: {}, identified_rms: {}}}\n",
+                       format_double(v.line_nominal->rms), format_double(v.line_identified->rms));
+  return out;
+}
+
+/// The result file: every figure of the run, in SI units.
+std::string result_yaml(const MechanismModel& model, const ParameterSet& nominal, const MethodResult& r,
+                        const CalibrationValidation& v, const std::filesystem::path& dataset,
+                        const std::string& geometry_file) {
+  std::string out = fmt::format("# pmcal calibrate: {} method on {}\nmechanism: {}\nmethod: {}\n",
+                                r.method, dataset.string(), model.name(), r.method);
+  out += fmt::format("dataset: {}\ngeometry: {}\nidentification_poses: {}\n", dataset.string(),
+                     geometry_file, r.poses);
+  out += r.identification ? identification_yaml(*r.identification) : estimates_yaml(r, nominal);
+  if (!r.diagnostics.empty()) {
+    std::vector<std::string> kv;
+    for (const auto& [k, value] : r.diagnostics) kv.push_back(fmt::format("{}: {}", k, format_double(value)));
+    out += fmt::format("diagnostics: {{{}}}\n", fmt::join(kv, ", "));
   }
+  out += validation_yaml(v);
+  if (!r.identification) return out;
+  const Identification& id = *r.identification;
   out += fmt::format("downweighted_blocks: [{}]  # by the robust loss, in block order\n",
                      fmt::join(id.downweighted, ", "));
   out += fmt::format("at_bounds: [{}]  # parameters that ended on a physical bound\n",
@@ -103,34 +131,41 @@ std::string result_yaml(const MechanismModel& model, const CalibrationReport& r,
   return out;
 }
 
-/// The paper's four-step legs procedure (no covariance: it is not a least-squares fit
-/// of all the measurements at once), with the same validation as the other methods.
-std::string four_step_yaml(const MechanismModel& model, const ParameterSet& nominal,
-                           const FourStepResult& r, const std::vector<Sample>& samples,
-                           const std::filesystem::path& dataset, const std::string& geometry_file) {
-  std::string out = fmt::format(
-      "# pmcal calibrate: the four-step legs procedure (Renaud et al. 2004, IV.A.2) on {}\n"
-      "mechanism: {}\nmethod: legs4\ndataset: {}\ngeometry: {}\nidentification_poses: {}\n",
-      dataset.string(), model.name(), dataset.string(), geometry_file, r.identification_poses);
-  out += "identified:\n";
-  for (const char* name : {"H", "q02", "q03", "q04", "S", "D", "L"})
-    out += fmt::format("  {}: {{value: {}, nominal: {}}}\n", name, format_double(r.geometry.value(name)),
-                       format_double(nominal.value(name)));
-  out += fmt::format("residuals: {{joint_rms_m: {}, dot_products_rms_m2: {}, L_rms_m2: {}, S_sd: {}, D_sd: {}}}\n",
-                     format_double(r.joint_residual), format_double(r.dot_residual),
-                     format_double(r.L_residual), format_double(r.S_sd), format_double(r.D_sd));
-  const std::string set = select(samples, sets::kValidation).empty() ? std::string(sets::kIdentification)
-                                                                     : std::string(sets::kValidation);
+/// Validation through the method's camera pose, or, for a method that estimates
+/// none, the one located from the identification set's board poses.
+CalibrationValidation validate(const MechanismModel& model, const ParameterSet& nominal,
+                               const MethodResult& r, const std::vector<Sample>& samples) {
+  const auto identification = select(samples, sets::kIdentification);
   int boards = 0;
-  for (const Sample* s : select(samples, set)) boards += s->board.has_value();
-  if (boards >= 2) {
-    const Setup setup = initial_setup(model, r.geometry.values(), select(samples, set));
-    const Eigen::Vector3d p_ET = setup.X_ET.translation();
-    out += fmt::format("validation:  # end-effector displacement gaps on the '{}' set (m)\n", set);
-    out += gaps_yaml("nominal", displacement_gaps(model, nominal.values(), samples, set, p_ET));
-    out += gaps_yaml("identified", displacement_gaps(model, r.geometry.values(), samples, set, p_ET));
+  for (const Sample* s : identification) boards += s->board.has_value();
+  Setup setup;
+  if (r.setup) setup = *r.setup;
+  else if (boards >= 3) setup = initial_setup(model, r.geometry.values(), identification);
+  return validate_calibration(model, nominal.values(), r.geometry.values(), setup, samples);
+}
+
+void print_summary(const MechanismModel& model, const MethodResult& r, const CalibrationValidation& v) {
+  if (r.identification) {
+    const Identification& id = *r.identification;
+    std::cout << fmt::format("{}: {} method, {} identification poses, rank {} of {} free parameters\n",
+                             model.name(), r.method, r.poses, id.identifiability.rank,
+                             id.identifiability.parameters.size());
+    for (const auto& c : id.combinations)
+      std::cout << fmt::format("  {:<28} {:>12.6f} +- {:.6f}\n", c.combination.text(), c.value, c.sd);
+  } else {
+    std::cout << fmt::format("{}: {} method, {} identification poses, no covariance\n", model.name(),
+                             r.method, r.poses);
+    for (const std::string& name : r.estimated)
+      std::cout << fmt::format("  {:<28} {:>12.6f}\n", name, r.geometry.value(name));
   }
-  return out;
+  if (v.gaps_identified.stats.count > 0)
+    std::cout << fmt::format("displacement gaps on '{}' (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
+                             v.validation_set, 1e3 * v.gaps_nominal.stats.rms, 1e3 * v.gaps_identified.stats.rms);
+  if (v.prediction_identified)
+    std::cout << fmt::format("held-out prediction error (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
+                             1e3 * v.prediction_nominal->stats.rms, 1e3 * v.prediction_identified->stats.rms);
+  if (r.identification && !r.identification->at_bounds.empty())
+    std::cout << fmt::format("warning: ended on a physical bound: {}\n", fmt::join(r.identification->at_bounds, ", "));
 }
 
 }  // namespace
@@ -140,8 +175,8 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Identify a mechanism's geometry from a dataset");
   cmd->add_option("dataset", opt->dataset, "Dataset directory (docs/dataset.md)")->required();
   cmd->add_option("--method", opt->method,
-                  "An identifier plugin (jacobian, ikm, legs, ...), joint (ikm+legs), a mixture a+b, "
-                  "or legs4 (the paper's four-step legs procedure, I4)");
+                  "A method plugin (legs4: the I4's four-step legs procedure), an identifier "
+                  "plugin (jacobian, ikm, legs, ...), joint (ikm+legs) or a mixture a+b");
   cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
   cmd->add_option("--geometry", opt->geometry,
                   "Nominal geometry, YAML or URDF (default: the dataset's)")
@@ -162,45 +197,25 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
 
     const std::filesystem::path geometry_out =
         out_dir / (opt->output.stem().string() + "-geometry.yaml");
-    if (opt->method == "legs4") {
-      const FourStepResult r = legs_four_step(*model, nominal, data.samples);
-      const std::string result = four_step_yaml(*model, nominal, r, data.samples, opt->dataset, geometry_file.string());
-      const std::string calibrated = r.geometry.to_yaml();
-      write_file_atomically(opt->output, result);
-      write_file_atomically(geometry_out, calibrated);
-      std::cout << fmt::format("{}: four-step legs procedure, {} identification poses; wrote {} and {}\n",
-                               model->name(), r.identification_poses, opt->output.string(),
-                               geometry_out.string());
-      return 0;
-    }
-    const auto terms = load_method(globals.loader(), opt->method);
-    const CalibrationReport report = calibrate(*model, nominal, data.samples, terms, options);
+    const auto method = load_method(globals.loader(), opt->method);
+    method->check_supports(*model);
+    MethodOptions method_options;
+    method_options.identify = options;
+    const MethodResult r = method->run(*model, nominal, data.samples, method_options);
+    const CalibrationValidation v = validate(*model, nominal, r, data.samples);
 
     // Everything is formatted before the first file is written.
-    const std::string result = result_yaml(*model, report, opt->dataset, geometry_file.string());
-    const std::string calibrated = report.identification.geometry.to_yaml();
-    const std::string urdf = from_urdf ? urdf_string(*model, report.identification.geometry) : "";
+    const std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
+    const std::string calibrated = r.geometry.to_yaml();
+    const std::string urdf = from_urdf ? urdf_string(*model, r.geometry) : "";
     write_file_atomically(opt->output, result);
     write_file_atomically(geometry_out, calibrated);
     if (from_urdf) write_file_atomically(out_dir / (opt->output.stem().string() + ".urdf"), urdf);
 
-    const Identification& id = report.identification;
-    std::cout << fmt::format("{}: {} method, {} identification poses, rank {} of {} free parameters\n",
-                             model->name(), report.method, report.poses, id.identifiability.rank,
-                             id.identifiability.parameters.size());
-    for (const auto& c : id.combinations)
-      std::cout << fmt::format("  {:<28} {:>12.6f} +- {:.6f}\n", c.combination.text(), c.value, c.sd);
-    if (report.gaps_identified.stats.count > 0)
-      std::cout << fmt::format("displacement gaps on '{}' (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
-                               report.validation_set, 1e3 * report.gaps_nominal.stats.rms,
-                               1e3 * report.gaps_identified.stats.rms);
-    if (report.prediction_identified)
-      std::cout << fmt::format("held-out prediction error (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
-                               1e3 * report.prediction_nominal->stats.rms, 1e3 * report.prediction_identified->stats.rms);
-    if (!id.at_bounds.empty())
-      std::cout << fmt::format("warning: ended on a physical bound: {}\n", fmt::join(id.at_bounds, ", "));
-    std::cout << fmt::format("variance factor {:.3f}; wrote {} and {}\n", id.variance_factor,
-                             opt->output.string(), geometry_out.string());
+    print_summary(*model, r, v);
+    std::cout << (r.identification ? fmt::format("variance factor {:.3f}; ", r.identification->variance_factor)
+                                   : std::string())
+              << fmt::format("wrote {} and {}\n", opt->output.string(), geometry_out.string());
     return 0;
   };
 }

@@ -122,7 +122,7 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
       }
     }
     PMCAL_THROW_UNLESS(!joints.empty(), InputError, "{}: no poses", table.source());
-    const auto terms = load_method(globals.loader(), opt->method);
+    const auto terms = load_terms(globals.loader(), opt->method);
     const IdentifiabilityReport report = report_for(*model, geometry, terms, joints, *opt);
     // What a rich pose set identifies, to name what this one loses.
     std::mt19937_64 rng(1);

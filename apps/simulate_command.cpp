@@ -41,7 +41,11 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
           fmt::format("{}:{}: not valid YAML: {}", opt->scene.string(), e.mark.line + 1, e.msg));
     }
     const PluginLoader loader = globals.loader();
-    const SessionSpec spec = parse_session(loader, doc, opt->scene);
+    SessionSpec spec = parse_session(loader, doc, opt->scene);
+    // A dataset holds the pose sets of every method plugin for its mechanism (the
+    // I4's legs4: the locked sets, when pose_sets.locked is not 0).
+    for (const auto& method : method_plugins_for(loader, *spec.model))
+      for (const std::string& kind : method->pose_sets()) spec.pose_set_kinds.insert(kind);
     check_visibility(spec, opt->scene);
     const std::vector<Sample> joints = session_joints(spec);
     const std::vector<Sample> truth = true_observations(spec, joints, spec.noise);

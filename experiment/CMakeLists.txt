@@ -1,6 +1,7 @@
 # pmcal_experiment: simulated sessions (pmcal simulate) and comparative campaigns
 # (pmcal experiment) with their reports.
-add_library(pmcal_experiment SHARED src/session.cpp src/experiment.cpp src/report.cpp)
+add_library(pmcal_experiment SHARED src/session.cpp src/config.cpp src/campaign.cpp src/phases.cpp
+  src/merge.cpp src/report.cpp)
 add_library(pmcal::experiment ALIAS pmcal_experiment)
 target_include_directories(pmcal_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

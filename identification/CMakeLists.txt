@@ -1,4 +1,4 @@
-# pmcal_identification: datasets, validation and the identification methods
+# pmcal_identification: datasets, validation, the Method interface and the error-term methods
 # (docs/dataset.md, section III.B and IV of Renaud et al. 2004).
 set(PMCAL_IDENTIFICATION_SOURCES
   
@@ -11,7 +11,7 @@ set(PMCAL_IDENTIFICATION_SOURCES
   src/frame_terms.cpp
   src/calibrate.cpp
   src/error_term.cpp
-  src/legs_four_step.cpp)
+  src/method.cpp)
 
 add_library(pmcal_identification SHARED ${PMCAL_IDENTIFICATION_SOURCES})
 add_library(pmcal::identification ALIAS pmcal_identification)

@@ -8,3 +8,13 @@ foreach(mechanism i4 gough h4)
   target_link_libraries(pmcal_kernel_${mechanism} INTERFACE pmcal::core)
   pmcal_add_plugin(mechanism ${mechanism} SOURCES ${mechanism}/plugin.cpp)
 endforeach()
+
+# The I4's four-step legs procedure: a static library (for its tests) and the
+# method plugin `legs4` that ships with the I4.
+add_library(pmcal_i4_legs4 STATIC i4/legs4/legs_four_step.cpp)
+add_library(pmcal::i4_legs4 ALIAS pmcal_i4_legs4)
+set_target_properties(pmcal_i4_legs4 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(pmcal_i4_legs4 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/i4/legs4>)
+target_link_libraries(pmcal_i4_legs4 PUBLIC pmcal::identification)
+pmcal_add_plugin(method legs4 SOURCES i4/legs4/plugin.cpp)
+target_link_libraries(pmcal_method_legs4 PRIVATE pmcal_i4_legs4)

@@ -28,7 +28,7 @@ add_subdirectory(broken_plugins)
 add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
   pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
 add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
-  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
+  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)
 add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 pmcal_add_test(test_urdf SOURCES test_urdf.cpp
   LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4 pmcal::urdf urdfdom::urdfdom_model)
@@ -40,13 +40,14 @@ pmcal_add_test(test_validation SOURCES test_validation.cpp LIBS pmcal::identific
 pmcal_add_test(test_frame_terms SOURCES test_frame_terms.cpp
   LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_calibrate SOURCES test_calibrate.cpp
-  LIBS pmcal::identification pmcal::kernel_i4)
+  LIBS pmcal::identification pmcal::kernel_i4 pmcal::i4_legs4)
 add_dependencies(test_calibrate pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
-  pmcal_identifier_legs)
+  pmcal_identifier_legs pmcal_method_legs4)
 pmcal_add_test(test_generality SOURCES test_generality.cpp
   LIBS pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_generality pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
-pmcal_add_test(test_legs_four_step SOURCES test_legs_four_step.cpp LIBS pmcal::identification pmcal::kernel_i4 pmcal::kernel_h4)
+pmcal_add_test(test_legs_four_step SOURCES test_legs_four_step.cpp
+  LIBS pmcal::identification pmcal::i4_legs4 pmcal::kernel_i4 pmcal::kernel_h4)
 pmcal_add_test(test_camera SOURCES test_camera.cpp LIBS pmcal::vision pmcal::kernel_i4)
 add_dependencies(test_camera pmcal)
 pmcal_add_test(test_observers SOURCES test_observers.cpp LIBS pmcal::vision pmcal::identification pmcal::kernel_i4)
@@ -57,4 +58,8 @@ add_dependencies(test_render pmcal pmcal_mechanism_i4)
 pmcal_add_test(test_experiment SOURCES test_experiment.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 nlohmann_json::nlohmann_json yaml-cpp)
 add_dependencies(test_experiment pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
-  pmcal_identifier_legs)
+  pmcal_identifier_legs pmcal_method_legs4)
+pmcal_add_test(test_methods SOURCES test_methods.cpp
+  LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
+add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs
+  pmcal_method_legs4)

@@ -9,7 +9,7 @@
 #include "pmcal/identification/calibrate.hpp"
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/io.hpp"
-#include "pmcal/identification/legs_four_step.hpp"
+#include "legs_four_step.hpp"
 #include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
@@ -59,7 +59,7 @@ TEST_CASE("calibrate: every method brings the paper's combinations close to the 
   const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
   for (const std::string method : {"jacobian", "ikm", "legs", "joint", "ikm+jacobian"}) {
     INFO("method " << method);
-    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_method(loader, method));
+    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_terms(loader, method));
     const Eigen::Vector4d found = testing::i4_combinations(r.identification.geometry);
     // Within 5 standard deviations of the truth, with the deviation the method reports.
     for (const auto& c : r.identification.combinations) {
@@ -95,7 +95,7 @@ TEST_CASE("calibrate: images that miss rods, the first one all of them, still ca
   const PluginLoader loader({PMCAL_TEST_PLUGIN_DIR}, false);
   for (const std::string method : {"legs", "joint"}) {
     INFO("method " << method);
-    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_method(loader, method));
+    const CalibrationReport r = calibrate(kModel, kModel.nominal(), samples, load_terms(loader, method));
     CHECK((testing::i4_combinations(r.identification.geometry) - truth).cwiseAbs().maxCoeff() < 2e-3);
   }
 }

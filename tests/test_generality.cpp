@@ -156,7 +156,7 @@ TEST_CASE("Noise-free data: every method recovers what it identifies, on the Gou
     INFO(c.model->name() << " " << c.method);
     const ParameterSet truth = perturbed(*c.model, 7);
     const std::vector<Sample> samples = session(*c.model, truth, camera_above(2.3), 30, 8);
-    const CalibrationReport r = calibrate(*c.model, c.model->nominal(), samples, load_method(loader, c.method));
+    const CalibrationReport r = calibrate(*c.model, c.model->nominal(), samples, load_terms(loader, c.method));
     const IdentifiabilityReport& id = r.identification.identifiability;
     if (c.rank > 0) CHECK(id.rank == c.rank);
     CHECK(id.rank > 0);
@@ -175,7 +175,7 @@ TEST_CASE("Identifiability of the Gough-Stewart platform: what the camera cannot
   for (const char* method : {"ikm", "legs", "jacobian"}) {
     INFO(method);
     IdentifyOptions options;
-    const CalibrationReport r = calibrate(kGough, all_free, samples, load_method(loader, method));
+    const CalibrationReport r = calibrate(kGough, all_free, samples, load_terms(loader, method));
     const IdentifiabilityReport& id = r.identification.identifiability;
     // No measurement depends on the radius (the lines are the legs' axes); the camera
     // pose absorbs a rigid motion of the base anchors, and the board offset (ikm) or
@@ -205,7 +205,7 @@ TEST_CASE("Identifiability of the H4: the side parts' spacing against two actuat
   const std::vector<Sample> samples = session(kH4, perturbed(kH4, 3), camera_above(2.3), 30, 5);
   for (const char* method : {"ikm", "jacobian", "legs"}) {
     INFO(method);
-    const CalibrationReport r = calibrate(kH4, nominal, samples, load_method(loader, method));
+    const CalibrationReport r = calibrate(kH4, nominal, samples, load_terms(loader, method));
     const IdentifiabilityReport& id = r.identification.identifiability;
     Eigen::VectorXd v = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(id.parameters.size()));
     for (std::size_t j = 0; j < id.parameters.size(); ++j) {
@@ -238,7 +238,7 @@ TEST_CASE("Joint (ikm + legs) on noisy H4 data: the residuals are as large as th
   }
   for (const char* method : {"ikm", "legs", "joint"}) {
     INFO(method);
-    const Identification id = identify_terms(kH4, kH4.nominal(), samples, load_method(loader, method));
+    const Identification id = identify_terms(kH4, kH4.nominal(), samples, load_terms(loader, method));
     // 2 cost / dof is chi-square / dof: 1 within a few tenths over some 300 residuals.
     CHECK(id.variance_factor > 0.7);
     CHECK(id.variance_factor < 1.4);
@@ -256,7 +256,7 @@ TEST_CASE("The H4 Jacobian method refuses identification images without board po
   std::vector<Sample> samples = session(kH4, perturbed(kH4, 7), camera_above(2.3), 30, 8);
   for (Sample& s : samples)
     if (s.set == "identification") s.board.reset();
-  CHECK_THROWS_WITH(identify_terms(kH4, kH4.nominal(), samples, load_method(loader, "jacobian")),
+  CHECK_THROWS_WITH(identify_terms(kH4, kH4.nominal(), samples, load_terms(loader, "jacobian")),
                     Catch::Contains("at least 3 board poses in the identification set"));
 }
 

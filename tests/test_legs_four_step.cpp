@@ -6,7 +6,7 @@
 #include "h4_kernel.hpp"
 #include "i4_scenario.hpp"
 #include "pmcal/core/error.hpp"
-#include "pmcal/identification/legs_four_step.hpp"
+#include "legs_four_step.hpp"
 #include "pmcal_catch.hpp"
 
 using Eigen::VectorXd;

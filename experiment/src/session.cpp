@@ -13,7 +13,6 @@
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
-#include "pmcal/identification/legs_four_step.hpp"
 #include "pmcal/vision/scene_file.hpp"
 #include "yaml_fields.hpp"
 
@@ -197,6 +196,19 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
   return spec;
 }
 
+void add_method_pose_sets(SessionSpec& spec, const Method& method, const std::string& where) {
+  for (const std::string& kind : method.pose_sets()) {
+    PMCAL_THROW_UNLESS(kind == pose_set_kinds::kLockedActuators, InputError,
+                       "{}: method '{}' asks for pose sets of kind '{}', which sessions cannot make "
+                       "(known: {})",
+                       where, method.name(), kind, pose_set_kinds::kLockedActuators);
+    PMCAL_THROW_UNLESS(spec.counts.locked >= 2, InputError,
+                       "{}: method '{}' needs the locked sets: 'pose_sets.locked' must be at least 2",
+                       where, method.name());
+    spec.pose_set_kinds.insert(kind);
+  }
+}
+
 std::vector<Sample> session_joints(const SessionSpec& spec) {
   const MechanismModel& model = *spec.model;
   const Eigen::VectorXd xi = spec.truth.values();
@@ -231,7 +243,7 @@ std::vector<Sample> session_joints(const SessionSpec& spec) {
     X[spec.line_axis] += spec.line_length * (static_cast<double>(k) / (spec.counts.line - 1) - 0.5);
     add(model.ikm(xi, X), std::string(sets::kLine));
   }
-  if (spec.counts.locked > 0 && model.name() == "i4")
+  if (spec.counts.locked > 0 && spec.pose_set_kinds.count(pose_set_kinds::kLockedActuators))
     for (int a = 0; a < model.num_actuators(); ++a)
       for (double offset : {-0.15, 0.15})
         for (const auto& q : locked_actuator_set(model, xi, centre, a, offset, spec.counts.locked))

@@ -79,6 +79,30 @@ Identification identify_terms(const MechanismModel& model, const ParameterSet& n
   return id;
 }
 
+CalibrationValidation validate_calibration(const MechanismModel& model, const Eigen::VectorXd& xi0,
+                                           const Eigen::VectorXd& xi, const Setup& setup,
+                                           const std::vector<Sample>& samples) {
+  CalibrationValidation v;
+  const bool has_validation = !select(samples, sets::kValidation).empty();
+  v.validation_set = std::string(has_validation ? sets::kValidation : sets::kIdentification);
+  int validation_boards = 0;
+  for (const Sample* s : select(samples, v.validation_set)) validation_boards += s->board.has_value();
+  if (validation_boards < 2) return v;
+  const Eigen::Vector3d p_ET = setup.X_ET.translation();
+  v.gaps_nominal = displacement_gaps(model, xi0, samples, v.validation_set, p_ET);
+  v.gaps_identified = displacement_gaps(model, xi, samples, v.validation_set, p_ET);
+  if (has_validation) {
+    const Eigen::Isometry3d X_BC = setup.X_CB.inverse();
+    v.prediction_nominal = prediction_errors(model, xi0, samples, X_BC, sets::kValidation, p_ET);
+    v.prediction_identified = prediction_errors(model, xi, samples, X_BC, sets::kValidation, p_ET);
+  }
+  if (select(samples, sets::kLine).size() >= 3) {
+    v.line_nominal = straightness(model, xi0, samples, sets::kLine, p_ET);
+    v.line_identified = straightness(model, xi, samples, sets::kLine, p_ET);
+  }
+  return v;
+}
+
 CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nominal,
                             const std::vector<Sample>& samples,
                             const std::vector<std::shared_ptr<const ErrorTerm>>& terms,
@@ -163,26 +187,8 @@ CalibrationReport calibrate(const MechanismModel& model, const ParameterSet& nom
   if (!uses_boards && boards >= 3)
     report.setup = initial_setup(model, report.identification.geometry.values(), identification);
 
-  // Validation (section IV.D).
-  const bool has_validation = !select(samples, sets::kValidation).empty();
-  report.validation_set = std::string(has_validation ? sets::kValidation : sets::kIdentification);
-  int validation_boards = 0;
-  for (const Sample* s : select(samples, report.validation_set)) validation_boards += s->board.has_value();
-  if (validation_boards >= 2) {
-    const Eigen::Vector3d p_ET = report.setup.X_ET.translation();
-    const Eigen::VectorXd xi = report.identification.geometry.values();
-    report.gaps_nominal = displacement_gaps(model, xi0, samples, report.validation_set, p_ET);
-    report.gaps_identified = displacement_gaps(model, xi, samples, report.validation_set, p_ET);
-    if (report.validation_set == sets::kValidation) {
-      const Eigen::Isometry3d X_BC = report.setup.X_CB.inverse();
-      report.prediction_nominal = prediction_errors(model, xi0, samples, X_BC, sets::kValidation, p_ET);
-      report.prediction_identified = prediction_errors(model, xi, samples, X_BC, sets::kValidation, p_ET);
-    }
-    if (select(samples, sets::kLine).size() >= 3) {
-      report.line_nominal = straightness(model, xi0, samples, sets::kLine, p_ET);
-      report.line_identified = straightness(model, xi, samples, sets::kLine, p_ET);
-    }
-  }
+  static_cast<CalibrationValidation&>(report) = validate_calibration(
+      model, xi0, report.identification.geometry.values(), report.setup, samples);
   return report;
 }
 

@@ -13,7 +13,7 @@ std::shared_ptr<const ErrorTerm> load_error_term(const PluginLoader& loader, con
   return term;
 }
 
-std::vector<std::shared_ptr<const ErrorTerm>> load_method(const PluginLoader& loader,
+std::vector<std::shared_ptr<const ErrorTerm>> load_terms(const PluginLoader& loader,
                                                           const std::string& method) {
   const std::string spec = method == "joint" ? "ikm+legs" : method;
   std::vector<std::shared_ptr<const ErrorTerm>> terms;

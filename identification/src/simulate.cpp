@@ -1,6 +1,10 @@
 #include "pmcal/identification/simulate.hpp"
 
 #include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <fmt/format.h>
 
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/so3.hpp"
@@ -103,6 +107,37 @@ std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
   for (int k = 0; k < count; ++k) {
     const double t = count > 1 ? static_cast<double>(k) / (count - 1) - 0.5 : 0.0;
     joints.push_back(q0 + Eigen::VectorXd::Constant(q0.size(), t * stroke));
+  }
+  return joints;
+}
+
+std::string locked_set_name(int actuator) { return fmt::format("locked_{}", actuator); }
+
+std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
+                                                 const Eigen::VectorXd& xi,
+                                                 const Eigen::VectorXd& X_centre, int actuator,
+                                                 double q_lock_offset, int count) {
+  assert(actuator >= 0 && actuator < model.num_actuators());
+  assert(X_centre.size() == model.pose_dim() && model.pose_dim() >= 3);
+  const double q_lock = model.ikm(xi, X_centre)[actuator] + q_lock_offset;
+  std::vector<Eigen::VectorXd> joints;
+  for (int k = 0; k < count; ++k) {
+    const double t = 2 * M_PI * k / std::max(count, 1);
+    Eigen::VectorXd X = X_centre;
+    X[1] += 0.12 * std::cos(t);
+    X[2] += 0.12 * std::sin(t);
+    if (X.size() > 3) X[3] += 0.03 * std::sin(2 * t);
+    Eigen::VectorXd q = model.ikm(xi, X);
+    for (int it = 0; it < 20 && std::abs(q[actuator] - q_lock) > 1e-13; ++it) {
+      const Eigen::MatrixXd J = model.jacobian(xi, X);
+      X[0] -= (q[actuator] - q_lock) / J(actuator, 0);
+      q = model.ikm(xi, X);
+    }
+    PMCAL_THROW_UNLESS(std::abs(q[actuator] - q_lock) < 1e-9, NumericalError,
+                       "locked_actuator_set: pose {} cannot hold actuator {} at q = {:.6f} m", k,
+                       actuator + 1, q_lock);
+    q[actuator] = q_lock;  // exactly: the samples are grouped by this value
+    joints.push_back(q);
   }
   return joints;
 }

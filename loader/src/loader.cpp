@@ -24,6 +24,7 @@ const char* to_string(PluginKind kind) {
     case PluginKind::kMechanism: return "mechanism";
     case PluginKind::kObserver: return "observer";
     case PluginKind::kIdentifier: return "identifier";
+    case PluginKind::kMethod: return "method";
   }
   return "unknown";
 }

@@ -165,6 +165,10 @@ struct GoughKernel {
     ceres::AngleAxisToRotationMatrix(X + 3, R_BE);
   }
 
+  /// The Jacobian method: each actuator sets one rod's length, so row i of J is leg
+  /// i's Pluecker line and the observed lines are the measured rows.
+  static constexpr ::pmcal::LegJacobian kLegJacobian = ::pmcal::LegJacobian::kRowsAreLegLines;
+
   static int RodLeg(int rod) { return rod; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
 

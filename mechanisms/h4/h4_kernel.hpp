@@ -110,6 +110,11 @@ struct H4Kernel {
     }
   }
 
+  /// The Jacobian method: J from the legs' directions; equal actuator displacements
+  /// move the platform along z_B, so x_B comes from the camera pose.
+  static constexpr ::pmcal::LegJacobian kLegJacobian = ::pmcal::LegJacobian::kFromDirections;
+  static constexpr ::pmcal::BaseAxisX kBaseAxisX = ::pmcal::BaseAxisX::kCameraPose;
+
   /// J from measured leg directions u_i (A_i to B_i, in R_B): row i is
   /// (u_ix / u_iz, u_iy / u_iz, 1, NaN); the theta column also needs d and theta,
   /// which the directions do not give, so it is left undetermined.

@@ -131,6 +131,11 @@ struct I4Kernel {
     X[3] = xi[R_PINION] * atan2(R_BE[1], R_BE[0]);
   }
 
+  /// The Jacobian method: J from the legs' directions (eq. 4), x_B from the board's
+  /// travel under equal actuator displacements (section III.B.1).
+  static constexpr ::pmcal::LegJacobian kLegJacobian = ::pmcal::LegJacobian::kFromDirections;
+  static constexpr ::pmcal::BaseAxisX kBaseAxisX = ::pmcal::BaseAxisX::kEqualDisplacements;
+
   /// Eq. (4) from measured leg directions: row i is (1, u_iy / u_ix, u_iz / u_ix, s_i).
   template <typename T>
   static void JacobianFromDirections(const T*, const T* u, T* J) {

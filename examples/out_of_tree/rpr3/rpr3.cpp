@@ -165,12 +165,15 @@ struct Rpr3Kernel {
     period[2] = T(2 * M_PI);
   }
 
+  /// What the `jacobian` identifier measures J from: row i is leg i's line.
+  static constexpr pmcal::LegJacobian kLegJacobian = pmcal::LegJacobian::kRowsAreLegLines;
+
   static int RodLeg(int rod) { return rod; }
   static double RodRadius(const double* xi, int) { return xi[kRadius]; }
   // No Dkm: KernelModel solves the DKM by Newton from the workspace centre (or a seed).
   // No JacobianFromDirections: row i's rotation entry needs r_i, i.e. theta, which the
   // leg directions alone do not give. Row i is leg i's line (u_i, r_i x u_i) in twist
-  // coordinates, which the `jacobian` identifier reads from the observed lines instead.
+  // coordinates (kLegJacobian), which the `jacobian` identifier reads from the observed lines.
 
  private:
   static constexpr double kMinRho2 = 1e-12;  // m^2

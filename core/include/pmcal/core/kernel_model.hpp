@@ -33,6 +33,11 @@
 //     // Optional: J from one unit leg direction per leg (3 n values, in R_B);
 //     // NaN for the entries that the directions alone do not determine.
 //     template <typename T> static void JacobianFromDirections(const T* xi, const T* u, T* J);
+//     // Optional: what the Jacobian method measures J from (mechanism.hpp; default:
+//     // kFromDirections with JacobianFromDirections, otherwise kNone), and where x_B
+//     // comes from (default: kEqualDisplacements).
+//     static constexpr LegJacobian kLegJacobian = LegJacobian::kRowsAreLegLines;
+//     static constexpr BaseAxisX kBaseAxisX = BaseAxisX::kCameraPose;
 //     // Optional, both or neither: how the geometry maps onto a URDF (urdf_geometry.hpp,
 //     // docs/urdf.md). Urdf describes xi drawn at pose X; FromUrdf sets every
 //     // parameter, each read from one place of the description. Without them,
@@ -322,6 +327,21 @@ class KernelModel final : public MechanismModel {
 
   bool has_jacobian_from_directions() const override {
     return requires(const double* in, double* out) { K::JacobianFromDirections(in, in, out); };
+  }
+
+  LegJacobian leg_jacobian() const override {
+    if constexpr (requires { K::kLegJacobian; }) {
+      static_assert(K::kLegJacobian != LegJacobian::kFromDirections ||
+                        requires(const double* in, double* out) { K::JacobianFromDirections(in, in, out); },
+                    "a kernel with kLegJacobian = kFromDirections defines JacobianFromDirections");
+      return K::kLegJacobian;
+    } else {
+      return has_jacobian_from_directions() ? LegJacobian::kFromDirections : LegJacobian::kNone;
+    }
+  }
+  BaseAxisX base_axis_x() const override {
+    if constexpr (requires { K::kBaseAxisX; }) return K::kBaseAxisX;
+    else return BaseAxisX::kEqualDisplacements;
   }
 
   Eigen::MatrixXd jacobian_from_directions(const Eigen::VectorXd& xi,

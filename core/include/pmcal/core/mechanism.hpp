@@ -39,6 +39,22 @@ struct PoseBox {
   Eigen::VectorXd lower, upper;
 };
 
+/// How the inverse-kinematic Jacobian J relates to the legs' observed lines: what the
+/// Jacobian method (Renaud et al. 2004, eq. 8) measures J from.
+enum class LegJacobian {
+  kNone,             ///< neither: the Jacobian method does not apply
+  kFromDirections,   ///< J written from one direction per leg (jacobian_from_directions; I4 eq. 4)
+  kRowsAreLegLines,  ///< row i is leg i's Pluecker line (u_i, (B_i - p_BE) x u_i) in twist coordinates
+};
+
+/// Where the base frame's x_B comes from for a Jacobian written from directions
+/// (section III.B.1; z_B is always the board's rotation axis over the rotation set).
+enum class BaseAxisX {
+  kEqualDisplacements,  ///< the board's travel under equal actuator displacements (the I4)
+  kCameraPose,          ///< the camera pose located from the board poses (the H4, whose
+                        ///< equal displacements run along z_B)
+};
+
 /// Kinematic model of a parallel mechanism with n actuators and an m-coordinate pose X.
 ///
 /// All functions take the geometry xi (ParameterSet::values(), in parameter_info()
@@ -104,6 +120,12 @@ class MechanismModel : public PluginObject {
   /// Whether the mechanism can write its Jacobian from measured leg directions
   /// alone (what the Jacobian method of Renaud et al. 2004 needs).
   virtual bool has_jacobian_from_directions() const = 0;
+  /// What J is measured from in the Jacobian method (KernelModel: the kernel's
+  /// kLegJacobian; by default kFromDirections with JacobianFromDirections, else kNone).
+  virtual LegJacobian leg_jacobian() const = 0;
+  /// With kFromDirections: the pose sets that give x_B (KernelModel: the kernel's
+  /// kBaseAxisX; by default kEqualDisplacements, the paper's step 1).
+  virtual BaseAxisX base_axis_x() const = 0;
   /// J from one unit direction u_i per leg, in R_B (for the I4, eq. 4); NaN where the
   /// directions alone do not determine an entry (the H4's theta column). dJ_du is
   /// (n m) x (3 n), vec(J) row-major. Throws InputError if the mechanism cannot.

@@ -11,11 +11,11 @@
 namespace pmcal {
 
 /// Bumped on any change that breaks plugins built against an older pmcal.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: MechanismModel::leg_jacobian, base_axis_x
 /// Bumped on additive changes; a plugin needing a newer API than the host is refused.
-inline constexpr std::uint32_t kPluginApiVersion = 1;
+inline constexpr std::uint32_t kPluginApiVersion = 2;  // 2: PluginKind::kMethod
 
-enum class PluginKind : std::uint32_t { kMechanism = 1, kObserver = 2, kIdentifier = 3 };
+enum class PluginKind : std::uint32_t { kMechanism = 1, kObserver = 2, kIdentifier = 3, kMethod = 4 };
 const char* to_string(PluginKind kind);
 
 /// What a plugin tells the loader. `info_size` and `info_align` come first so
@@ -30,7 +30,7 @@ struct PluginInfo {
   const char* version;
   const char* description;
   /// Builds the plugin's object (a MechanismModel for kind kMechanism, an
-  /// ErrorTerm for kIdentifier), owned by the caller. May throw; the loader reports it.
+  /// ErrorTerm for kIdentifier, a Method for kMethod), owned by the caller. May throw; the loader reports it.
   PluginObject* (*create)();
 };
 

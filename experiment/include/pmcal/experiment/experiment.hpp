@@ -23,7 +23,8 @@ struct ExperimentConfig {
   std::filesystem::path file;  ///< empty for the built-in default
   std::string text;            ///< the configuration's YAML, kept in results.json
   SessionSpec session;
-  /// Identifier plugins or mixtures (load_method), `joint`, or `legs4` (I4 only).
+  /// Methods (load_method, method.hpp): method plugins such as the I4's legs4,
+  /// identifier plugins or mixtures a+b, `joint`.
   std::vector<std::string> methods = {"ikm", "legs4", "legs", "jacobian", "joint"};
   std::string proposed = "jacobian";         ///< the method the ranking compares with the others
   int trials = 40;                           ///< Monte Carlo trials per noise level

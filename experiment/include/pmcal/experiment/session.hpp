@@ -19,12 +19,14 @@
 #include "pmcal/core/parameters.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
+#include "pmcal/identification/method.hpp"
 #include "pmcal/identification/simulate.hpp"
 
 namespace pmcal {
 
 /// Poses per set. `locked`: poses per locked value of each actuator (two locked
-/// values, +-0.15 m about the centre), for the four-step legs method (legs_four_step.hpp).
+/// values, +-0.15 m about the centre), for methods that ask for the locked-actuator
+/// sets (such as the I4's legs4).
 struct PoseCounts {
   int base_rotation = 20;
   int base_translation = 20;
@@ -49,6 +51,8 @@ struct SessionSpec {
   bool images = true;        ///< measurement: rendered images (else direct observations)
   NoiseLevels noise;         ///< direct path
   std::uint64_t seed = 1;    ///< pose sets, truth draw and noise
+  /// Pose-set kinds the session's methods asked for (pose_set_kinds, method.hpp).
+  std::set<std::string> pose_set_kinds;
 };
 
 /// A map of NoiseLevels fields (board_position, board_angle, leg_direction, leg_moment).
@@ -69,6 +73,10 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
 SessionSpec parse_session(const PluginLoader& loader, const YAML::Node& doc,
                           const std::filesystem::path& file,
                           const std::set<std::string>& extra = {});
+
+/// Adds the pose sets that `method` asks for to `spec`. Throws InputError, prefixed by
+/// `where`, if the session's counts cannot give them (locked sets: `pose_sets.locked` >= 2).
+void add_method_pose_sets(SessionSpec& spec, const Method& method, const std::string& where);
 
 /// The pose sets' samples (encoder values, set label, image name `NNNN.png`),
 /// without observations, drawn from spec.seed. WorkspaceError if a set cannot be

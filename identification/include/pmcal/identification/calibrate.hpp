@@ -14,13 +14,10 @@
 
 namespace pmcal {
 
-struct CalibrationReport {
-  std::string method;  ///< the terms' names, joined by '+'
-  Identification identification;
-  Setup setup;                   ///< camera pose and board offset at the solution
-  int poses = 0;                 ///< identification poses used
-  /// Table II: displacement gaps with the nominal and the identified geometry, on
-  /// the validation set (the identification set if there is none).
+/// Table II and III of a calibrated geometry, and its held-out prediction.
+struct CalibrationValidation {
+  /// Displacement gaps with the nominal and the identified geometry, on the
+  /// validation set (the identification set if there is none).
   std::string validation_set;
   DisplacementGaps gaps_nominal, gaps_identified;
   std::optional<Straightness> line_nominal, line_identified;  ///< Table III, if a line set exists
@@ -28,6 +25,19 @@ struct CalibrationReport {
   /// pose against the DKM's, on the validation set.
   std::optional<PredictionErrors> prediction_nominal, prediction_identified;
 };
+
+struct CalibrationReport : CalibrationValidation {
+  std::string method;  ///< the terms' names, joined by '+'
+  Identification identification;
+  Setup setup;                   ///< camera pose and board offset at the solution
+  int poses = 0;                 ///< identification poses used
+};
+
+/// Validates geometry `xi` against the nominal `xi0` on `samples` (section IV.D),
+/// seen through `setup`. Empty when the validation set has fewer than 2 board poses.
+CalibrationValidation validate_calibration(const MechanismModel& model, const Eigen::VectorXd& xi0,
+                                           const Eigen::VectorXd& xi, const Setup& setup,
+                                           const std::vector<Sample>& samples);
 
 /// The identification of calibrate() without its checks: every term's blocks over the
 /// identification set, weighed at `nominal` and the camera pose located with it, then,
@@ -39,7 +49,7 @@ Identification identify_terms(const MechanismModel& model, const ParameterSet& n
                               const IdentifyOptions& options = {}, Setup* setup = nullptr);
 
 /// Calibrates `nominal`'s free parameters from `samples` with the error terms
-/// `terms` in one problem (see load_method()). Before any long work, throws
+/// `terms` in one problem (see load_terms()). Before any long work, throws
 /// InputError when the samples lack what the terms need, and when the pose set
 /// identifies fewer combinations than 100 workspace poses would, naming the
 /// combinations it loses.

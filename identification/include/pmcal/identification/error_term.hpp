@@ -37,9 +37,10 @@ class ErrorTerm : public PluginObject {
 /// Loads the identifier plugin `name` (file pmcal_identifier_<name>.so).
 std::shared_ptr<const ErrorTerm> load_error_term(const PluginLoader& loader, const std::string& name);
 
-/// The terms of a method: "joint" is ikm + legs, "a+b" a mixture, otherwise one term.
-std::vector<std::shared_ptr<const ErrorTerm>> load_method(const PluginLoader& loader,
-                                                          const std::string& method);
+/// The terms of an error-term method (method.hpp): "joint" is ikm + legs, "a+b" a
+/// mixture, otherwise one term.
+std::vector<std::shared_ptr<const ErrorTerm>> load_terms(const PluginLoader& loader,
+                                                         const std::string& method);
 
 }  // namespace pmcal
 

@@ -44,4 +44,19 @@ std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
                                                     const Eigen::VectorXd& X_centre,
                                                     double stroke, int count);
 
+/// Pose-set labels of the locked-actuator sets: actuator i (1-based) locked, the
+/// others moving (pose_set_kinds::kLockedActuators, method.hpp).
+std::string locked_set_name(int actuator);
+
+/// Joint vectors of one locked-actuator set (the I4's legs4, step 1): `count` poses around X_centre (Y and Z on an
+/// ellipse of +-0.12 m, T varied too) with actuator `actuator` (0-based) held at
+/// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
+/// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,
+/// dq_i/dX = 1, so one step is exact). Throws WorkspaceError if a pose is not
+/// reachable.
+std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
+                                                 const Eigen::VectorXd& xi,
+                                                 const Eigen::VectorXd& X_centre, int actuator,
+                                                 double q_lock_offset, int count);
+
 }  // namespace pmcal

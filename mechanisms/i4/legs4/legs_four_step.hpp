@@ -11,11 +11,9 @@
 #include "pmcal/core/mechanism.hpp"
 #include "pmcal/core/observations.hpp"
 #include "pmcal/core/parameters.hpp"
+#include "pmcal/identification/simulate.hpp"  // locked_set_name, locked_actuator_set
 
 namespace pmcal {
-
-/// Pose-set labels of step 1: actuator i (1-based) locked, the others moving.
-std::string locked_set_name(int actuator);
 
 struct FourStepResult {
   /// `nominal` with H, q02, q03, q04, S, D and L replaced by the four steps'
@@ -69,16 +67,5 @@ struct FourStepResult {
 /// do not determine a point (parallel lines); NumericalError if step 2 or 3 fails.
 FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& nominal,
                               const std::vector<Sample>& samples);
-
-/// Joint vectors for step 1: `count` poses around X_centre (Y and Z on an
-/// ellipse of +-0.12 m, T varied too) with actuator `actuator` (0-based) held at
-/// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
-/// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,
-/// dq_i/dX = 1, so one step is exact). Throws WorkspaceError if a pose is not
-/// reachable.
-std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
-                                                 const Eigen::VectorXd& xi,
-                                                 const Eigen::VectorXd& X_centre, int actuator,
-                                                 double q_lock_offset, int count);
 
 }  // namespace pmcal

@@ -1,0 +1,156 @@
+// Campaign configuration: the experiment's own fields, the built-in default and
+// the combinations compared (experiment.hpp).
+#include <fmt/format.h>
+
+#include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
+#include "pmcal/experiment/experiment.hpp"
+#include "pmcal/identification/method.hpp"
+#include "yaml_fields.hpp"
+
+namespace pmcal {
+
+namespace fs = std::filesystem;
+using internal::as_double;
+using internal::as_int;
+using internal::as_string;
+using internal::where;
+
+namespace {
+
+const std::set<std::string>& experiment_fields() {
+  static const std::set<std::string> f = {"methods",      "proposed",     "trials",
+                                          "noise_scales", "noise_scaled", "image_threads"};
+  return f;
+}
+
+/// Reads the experiment's own fields into `c` and checks the methods (loading their plugins).
+void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, const fs::path& file,
+                            ExperimentConfig& c) {
+  if (const YAML::Node m = doc["methods"]) {
+    PMCAL_THROW_UNLESS(m.IsSequence() && m.size() > 0, InputError,
+                       "{}: field 'methods' must be a non-empty list", where(file, m));
+    c.methods.clear();
+    for (const auto& n : m) c.methods.push_back(as_string(n, file, "methods"));
+  }
+  if (doc["proposed"]) c.proposed = as_string(doc["proposed"], file, "proposed");
+  if (doc["trials"]) c.trials = as_int(doc["trials"], file, "trials", 0);
+  if (doc["image_threads"])
+    c.image_threads = as_int(doc["image_threads"], file, "image_threads", 0);
+  if (const YAML::Node n = doc["noise_scales"]) {
+    PMCAL_THROW_UNLESS(n.IsSequence() && n.size() > 0, InputError,
+                       "{}: field 'noise_scales' must be a non-empty list of factors",
+                       where(file, n));
+    c.noise_scales.clear();
+    for (const auto& v : n) {
+      c.noise_scales.push_back(as_double(v, file, "noise_scales"));
+      PMCAL_THROW_UNLESS(c.noise_scales.back() >= 0, InputError,
+                         "{}: 'noise_scales' must not be negative", where(file, v));
+    }
+  }
+  if (const YAML::Node n = doc["noise_scaled"]) {
+    c.noise_scaled = as_string(n, file, "noise_scaled");
+    PMCAL_THROW_UNLESS(
+        c.noise_scaled == "all" || c.noise_scaled == "legs" || c.noise_scaled == "boards",
+        InputError, "{}: field 'noise_scaled' must be all, legs or boards, got '{}'",
+        where(file, n), c.noise_scaled);
+  }
+  c.noise_matched =
+      c.session.images &&
+      (!doc["noise"] || (doc["noise"].IsScalar() && doc["noise"].Scalar() == "matched"));
+  PMCAL_THROW_UNLESS(
+      c.session.images || !doc["noise"] || doc["noise"].IsMap(), InputError,
+      "{}: 'noise: matched' needs 'measurement: images' (the noise is matched to the "
+      "observers of trial 0); give the four levels for direct measurement",
+      where(file, doc["noise"]));
+  std::set<std::string> seen;
+  for (const std::string& m : c.methods) {
+    const YAML::Node node = doc["methods"] ? doc["methods"] : doc;
+    PMCAL_THROW_UNLESS(seen.insert(m).second, InputError, "{}: method '{}' is listed twice",
+                       where(file, node), m);
+    std::shared_ptr<const Method> method;
+    try {
+      method = load_method(loader, m);
+    } catch (const Error& e) {
+      throw InputError(
+          fmt::format("{}: unknown method '{}' in 'methods': {}", where(file, node), m, e.what()));
+    }
+    try {
+      method->check_supports(*c.session.model);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", where(file, node), e.what()));
+    }
+    add_method_pose_sets(c.session, *method, where(file, node));
+  }
+  PMCAL_THROW_UNLESS(seen.count(c.proposed), InputError,
+                     "{}: the proposed method '{}' (field 'proposed') is not one of 'methods'",
+                     where(file, doc["proposed"] ? doc["proposed"] : doc), c.proposed);
+}
+
+}  // namespace
+
+const std::string& default_experiment_text() {
+  static const std::string text =
+      R"(# The paper's I4 experiment (Renaud et al. 2004, section IV), simulated.
+# Scene: pmcal's built-in I4 scene (the paper's 1024 x 768 camera, 3.6 mm lens,
+# placed as in fig. 7); nominal geometry: the a priori values of Table I.
+mechanism: i4
+# A ChArUco board (8 x 6 squares of 5 cm), face up on a 0.3 m mast above the end-effector
+# and centred on it, like the built-in scene's chessboard: seen whole, above the rods.
+# (Centred on E, under the rods, half of its images had most corners hidden, and the
+# corners refined beside a rod biased the pose by up to 10 sd.)
+board: charuco:8x6:0.05:0.037
+board_pose: {position: [-0.15, 0.1, 0.3], rotation_vector: [3.141592653589793, 0.0, 0.0]}
+truth:  # the combinations the paper identified with the proposed method (Table I)
+  parameters: {L: 0.9949, D: 0.0703, q02: 1.3886, q04: 1.3890}
+pose_sets: {base_rotation: 20, base_translation: 20, identification: 20, validation: 10,
+            line: 11, line_length: 0.5, locked: 3}
+measurement: images   # trial 0 through rendered images and the observers
+noise: matched        # Monte Carlo trials: the noise the observers achieved in trial 0
+seed: 1
+methods: [ikm, legs4, legs, jacobian, joint]
+proposed: jacobian
+trials: 200
+noise_scales: [1]
+)";
+  return text;
+}
+
+ExperimentConfig default_experiment(const PluginLoader& loader) {
+  ExperimentConfig c;
+  c.text = default_experiment_text();
+  const YAML::Node doc = YAML::Load(c.text);
+  const fs::path file = "(built-in default experiment)";
+  c.session = parse_session(loader, doc, file, experiment_fields());
+  read_experiment_fields(loader, doc, file, c);
+  return c;
+}
+
+ExperimentConfig read_experiment_config(const PluginLoader& loader, const fs::path& file) {
+  ExperimentConfig c;
+  c.file = file;
+  c.text = read_text_file(file);
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(c.text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
+  }
+  PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: an experiment configuration must be a YAML map",
+                     file.string());
+  c.session = parse_session(loader, doc, file, experiment_fields());
+  read_experiment_fields(loader, doc, file, c);
+  return c;
+}
+
+std::vector<Combination> compared_combinations(const std::string& mechanism,
+                                               const IdentifiabilityReport* report) {
+  if (mechanism == "i4")
+    return {Combination{{{"L", 1.0}}}, Combination{{{"H", 1.0}, {"D", -1.0}}},
+            Combination{{{"S", 1.0}, {"q02", -0.5}}},
+            Combination{{{"S", 1.0}, {"q04", -0.5}, {"q03", 0.5}}}};
+  return report ? report->identifiable : std::vector<Combination>{};
+}
+
+}  // namespace pmcal

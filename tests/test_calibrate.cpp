@@ -177,7 +177,11 @@ TEST_CASE("pmcal calibrate --method legs4 runs the paper's four-step legs proced
   const fs::path dir = write_session("legs4", samples);
   std::string err;
   REQUIRE(run(fmt::format("calibrate '{}' --method legs4 -o '{}'", dir.string(), (dir / "result.yaml").string()), &err) == 0);
-  CHECK_THAT(read_text_file(dir / "result.yaml"), Catch::Contains("method: legs4") && Catch::Contains("validation:"));
+  const std::string result = read_text_file(dir / "result.yaml");
+  CHECK_THAT(result, Catch::Contains("method: legs4") && Catch::Contains("validation:"));
+  // A method without covariance says so, and gives no sd.
+  CHECK_THAT(result, Catch::Contains("covariance: none") && Catch::Contains("diagnostics: {joint_rms_m: "));
+  CHECK_THAT(result, !Catch::Contains("sd:"));
   ParameterSet found = kModel.nominal();
   found.load_yaml(dir / "result-geometry.yaml");
   // Millimetre-level, as measured on this noise (docs/identification.md).

@@ -71,6 +71,10 @@ TEST_CASE("pmcal experiment refuses bad configurations before any work", "[exper
       {"unknown_mechanism", "mechanism: nosuch\n",
        "bad_unknown_mechanism.yaml:1: unknown mechanism 'nosuch'"},
       {"legs4_without_locked", tiny_config(), ""},
+      {"legs4_on_gough",
+       "mechanism: gough\npose_sets: {identification: 10, locked: 3}\nmeasurement: direct\n"
+       "noise: {leg_direction: 1.0e-3}\nmethods: [legs4, jacobian]\n",
+       "method 'legs4' supports the mechanism(s) i4 only, not 'gough'"},
       {"noise_matched_direct", std::string("mechanism: i4\nmeasurement: direct\nnoise: matched\n"),
        "'noise: matched' needs 'measurement: images'"},
       {"pose_set_field",

@@ -26,7 +26,7 @@ pmcal_add_test(test_plugins SOURCES test_plugins.cpp LIBS pmcal::kernel_i4)
 pmcal_add_test(test_cli SOURCES test_cli.cpp)
 add_subdirectory(broken_plugins)
 add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
-  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
+  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)
 add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
   pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)
 add_dependencies(test_kinematics pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)

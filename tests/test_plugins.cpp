@@ -107,13 +107,13 @@ TEST_CASE("list() over the real plugins") {
   std::vector<std::string> problems;
   const auto records = loader.list(&problems);
   CHECK(problems.empty());
-  // The built-in mechanisms, observers and identifiers (error terms), each under its own kind.
+  // The built-in mechanisms, observers, identifiers (error terms) and methods, each under its own kind.
   std::vector<std::string> kinds_and_names;
   for (const auto& r : records) kinds_and_names.push_back(std::string(pmcal::to_string(r.kind)) + ":" + r.name);
   std::sort(kinds_and_names.begin(), kinds_and_names.end());
   CHECK(kinds_and_names == std::vector<std::string>{"identifier:ikm", "identifier:jacobian", "identifier:legs",
                                                     "mechanism:gough", "mechanism:h4", "mechanism:i4",
-                                                    "observer:board", "observer:legs"});
+                                                    "method:legs4", "observer:board", "observer:legs"});
   for (const auto& r : records) {
     CHECK_FALSE(r.version.empty());
     CHECK_FALSE(r.description.empty());

@@ -175,7 +175,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Identify a mechanism's geometry from a dataset");
   cmd->add_option("dataset", opt->dataset, "Dataset directory (docs/dataset.md)")->required();
   cmd->add_option("--method", opt->method,
-                  "A method plugin (legs4: the I4's four-step legs procedure), an identifier "
+                  "A method plugin (`pmcal plugins` lists them), an identifier "
                   "plugin (jacobian, ikm, legs, ...), joint (ikm+legs) or a mixture a+b");
   cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
   cmd->add_option("--geometry", opt->geometry,

@@ -43,7 +43,7 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
     const PluginLoader loader = globals.loader();
     SessionSpec spec = parse_session(loader, doc, opt->scene);
     // A dataset holds the pose sets of every method plugin for its mechanism (the
-    // I4's legs4: the locked sets, when pose_sets.locked is not 0).
+    // I4's four-step legs method: the locked sets, when pose_sets.locked is not 0).
     for (const auto& method : method_plugins_for(loader, *spec.model))
       for (const std::string& kind : method->pose_sets()) spec.pose_set_kinds.insert(kind);
     check_visibility(spec, opt->scene);

@@ -42,18 +42,10 @@ allow=(
   # pmcal eval's kinematic functions (ikm, dkm, jacobian) are command words, not plugins.
   $'apps/eval_command.cpp\tfunction == "(ikm|jacobian)"'
   # noise_scaled: all, legs or boards, which observations a noise factor scales.
-  $'experiment/src/experiment.cpp\tc\\.noise_scaled == "legs"'
-  $'experiment/src/experiment.cpp\twhich == "legs"'
+  $'experiment/src/config.cpp\tc\\.noise_scaled == "legs"'
+  $'experiment/src/campaign.cpp\twhich == "legs"'
   # The method alias joint = ikm+legs (load_method).
   $'identification/src/error_term.cpp\tmethod == "joint"'
-  # The I4's four-step legs procedure (legs4) and its locked pose sets: being moved into a
-  # method plugin shipped with the I4 (the `methods` work); remove these entries with it.
-  $'identification/src/legs_four_step.cpp\t.'
-  $'identification/include/pmcal/identification/legs_four_step.hpp\t.'
-  $'experiment/src/experiment.cpp\tlegs4|name\\(\\) (==|!=) "i4"'
-  $'experiment/include/pmcal/experiment/experiment.hpp\tlegs4'
-  $'experiment/src/session.cpp\tmodel\\.name\\(\\) == "i4"'
-  $'apps/calibrate_command.cpp\tlegs4|"(H|q02|q03|q04|S|D|L)"'
 )
 
 allowed() {  # allowed FILE LINE

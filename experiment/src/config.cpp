@@ -33,6 +33,14 @@ void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, c
                        "{}: field 'methods' must be a non-empty list", where(file, m));
     c.methods.clear();
     for (const auto& n : m) c.methods.push_back(as_string(n, file, "methods"));
+  } else {
+    // Without the field: the mixtures, and after ikm every method plugin that supports
+    // the mechanism (found on the plugin path).
+    std::vector<std::string> with_plugins = {c.methods.front()};
+    for (const auto& plugin : method_plugins_for(loader, *c.session.model))
+      with_plugins.push_back(plugin->name());
+    with_plugins.insert(with_plugins.end(), c.methods.begin() + 1, c.methods.end());
+    c.methods = with_plugins;
   }
   if (doc["proposed"]) c.proposed = as_string(doc["proposed"], file, "proposed");
   if (doc["trials"]) c.trials = as_int(doc["trials"], file, "trials", 0);

@@ -79,20 +79,17 @@ std::map<std::string, Identification> identify_at_truth(const Campaign& c, const
   return out;
 }
 
-/// The combinations compared: for the I4 the paper's; otherwise what the first method identifies.
+/// The combinations compared: those the mechanism's package names (for the I4, the
+/// paper's four); otherwise what the first method identifies at the truth.
 std::vector<Combination> campaign_combinations(const Campaign& c) {
   const SessionSpec& spec = c.config->session;
-  std::optional<IdentifiabilityReport> reference;
-  if (spec.model->name() != "i4") {
-    NoiseLevels unit{1e-4, 1e-3, 1e-3, 1e-3};
-    const auto at_truth = identify_at_truth(c, unit, nullptr);
-    for (const std::string& m : c.config->methods)
-      if (at_truth.count(m)) {
-        reference = at_truth.at(m).identifiability;
-        break;
-      }
-  }
-  return compared_combinations(spec.model->name(), reference ? &*reference : nullptr);
+  std::vector<Combination> named = compared_combinations(spec.model->name(), nullptr);
+  if (!named.empty()) return named;
+  const NoiseLevels unit{1e-4, 1e-3, 1e-3, 1e-3};
+  const auto at_truth = identify_at_truth(c, unit, nullptr);
+  for (const std::string& m : c.config->methods)
+    if (at_truth.count(m)) return compared_combinations(spec.model->name(), &at_truth.at(m).identifiability);
+  return {};
 }
 
 /// The noise levels the observers achieved, with a typical level (and a warning)

@@ -23,9 +23,10 @@ struct ExperimentConfig {
   std::filesystem::path file;  ///< empty for the built-in default
   std::string text;            ///< the configuration's YAML, kept in results.json
   SessionSpec session;
-  /// Methods (load_method, method.hpp): method plugins such as the I4's legs4,
-  /// identifier plugins or mixtures a+b, `joint`.
-  std::vector<std::string> methods = {"ikm", "legs4", "legs", "jacobian", "joint"};
+  /// Methods (load_method, method.hpp): method plugins, identifier plugins or mixtures
+  /// a+b, `joint`. Without a `methods` field: these, with every method plugin that
+  /// supports the mechanism after the first.
+  std::vector<std::string> methods = {"ikm", "legs", "jacobian", "joint"};
   std::string proposed = "jacobian";         ///< the method the ranking compares with the others
   int trials = 40;                           ///< Monte Carlo trials per noise level
   std::vector<double> noise_scales = {1.0};  ///< noise levels, as factors of the base noise

@@ -26,7 +26,7 @@ namespace pmcal {
 
 /// Poses per set. `locked`: poses per locked value of each actuator (two locked
 /// values, +-0.15 m about the centre), for methods that ask for the locked-actuator
-/// sets (such as the I4's legs4).
+/// sets (such as the I4's four-step legs method).
 struct PoseCounts {
   int base_rotation = 20;
   int base_translation = 20;

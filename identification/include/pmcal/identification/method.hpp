@@ -4,7 +4,7 @@
 //   least-squares problem over the terms' residual blocks (calibrate.hpp), with
 //   the covariance of its result;
 // - a method plugin (kind kMethod, file pmcal_method_<name>.so), such as the I4's
-//   four-step legs procedure `legs4` (mechanisms/i4/legs4/), which may give no
+//   four-step legs procedure (shipped in the I4's folder), which may give no
 //   covariance.
 // A method says which mechanisms it supports and which pose sets it needs beyond
 // the common ones, so that the command line, the campaign and the simulator treat

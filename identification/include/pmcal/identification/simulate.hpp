@@ -49,7 +49,7 @@ std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
 /// others moving (pose_set_kinds::kLockedActuators, method.hpp).
 std::string locked_set_name(int actuator);
 
-/// Joint vectors of one locked-actuator set (the I4's legs4, step 1): `count` poses around X_centre (Y and Z on an
+/// Joint vectors of one locked-actuator set (the I4's four-step legs method, step 1): `count` poses around X_centre (Y and Z on an
 /// ellipse of +-0.12 m, T varied too) with actuator `actuator` (0-based) held at
 /// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
 /// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,

@@ -25,6 +25,13 @@ pmcal_add_test(test_parameters SOURCES test_parameters.cpp LIBS pmcal::kernel_i4
 pmcal_add_test(test_plugins SOURCES test_plugins.cpp LIBS pmcal::kernel_i4)
 pmcal_add_test(test_cli SOURCES test_cli.cpp)
 add_subdirectory(broken_plugins)
+add_subdirectory(broken_kernels)
+pmcal_add_test(test_check SOURCES test_check.cpp
+  LIBS pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
+target_compile_definitions(test_check PRIVATE
+  PMCAL_TEST_BROKEN_KERNEL_DIR="${CMAKE_CURRENT_BINARY_DIR}/broken_kernels")
+add_dependencies(test_check pmcal broken_kernels pmcal_mechanism_i4 pmcal_mechanism_gough
+  pmcal_mechanism_h4)
 add_dependencies(test_plugins broken_plugins pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
   pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
 add_dependencies(test_cli pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4

@@ -4,9 +4,7 @@
 
 #include <ceres/rotation.h>
 
-#include "gough_kernel.hpp"
-#include "h4_kernel.hpp"
-#include "i4_kernel.hpp"
+#include "builtin_kernels.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal_catch.hpp"
 
@@ -50,8 +48,8 @@ VectorXd rod_ends(const std::vector<pmcal::Rod>& rods) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("DKM and IKM invert each other on random workspace poses", "[kinematics]",
-                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+TEMPLATE_LIST_TEST_CASE("DKM and IKM invert each other on random workspace poses",
+                        "[kinematics]", pmcal::testing::BuiltinModels) {
   const TestType model;
   const VectorXd xi = model.nominal().values();
   std::mt19937_64 rng(7);
@@ -69,8 +67,8 @@ TEMPLATE_TEST_CASE("DKM and IKM invert each other on random workspace poses", "[
   }
 }
 
-TEMPLATE_TEST_CASE("The analytic Jacobian equals central differences of the IKM", "[kinematics]",
-                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+TEMPLATE_LIST_TEST_CASE("The analytic Jacobian equals central differences of the IKM",
+                        "[kinematics]", pmcal::testing::BuiltinModels) {
   const TestType model;
   const VectorXd xi = model.nominal().values();
   for (const VectorXd& X : random_poses(model, 2, kPoses)) {
@@ -79,8 +77,8 @@ TEMPLATE_TEST_CASE("The analytic Jacobian equals central differences of the IKM"
   }
 }
 
-TEMPLATE_TEST_CASE("Parameter derivatives equal central differences", "[kinematics][derivatives]",
-                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+TEMPLATE_LIST_TEST_CASE("Parameter derivatives equal central differences",
+                        "[kinematics][derivatives]", pmcal::testing::BuiltinModels) {
   const TestType model;
   const VectorXd xi = model.nominal().values();
   const double h = 1e-6, tol = 2e-6;
@@ -242,9 +240,8 @@ TEST_CASE("Poses outside the workspace and bad values are reported, not returned
   CHECK_THROWS_AS(gough.dkm(gough.nominal().values(), VectorXd::Constant(6, 0.5)), pmcal::WorkspaceError);
 }
 
-TEMPLATE_TEST_CASE("pose_from_end_effector inverts end_effector, with exact derivatives",
-                   "[kinematics][derivatives]", pmcal::i4::I4Model, pmcal::gough::GoughModel,
-                   pmcal::h4::H4Model) {
+TEMPLATE_LIST_TEST_CASE("pose_from_end_effector inverts end_effector, with exact derivatives",
+                        "[kinematics][derivatives]", pmcal::testing::BuiltinModels) {
   const TestType model;
   const VectorXd xi = model.nominal().values();
   for (const VectorXd& X : random_poses(model, 10, 20)) {
@@ -286,8 +283,8 @@ TEST_CASE("I4 Jacobian from measured leg directions equals the model's (eq. 4)",
   }
 }
 
-TEMPLATE_TEST_CASE("end_effector twist derivatives equal central differences", "[kinematics][derivatives]",
-                   pmcal::i4::I4Model, pmcal::gough::GoughModel, pmcal::h4::H4Model) {
+TEMPLATE_LIST_TEST_CASE("end_effector twist derivatives equal central differences",
+                        "[kinematics][derivatives]", pmcal::testing::BuiltinModels) {
   const TestType model;
   const VectorXd xi = model.nominal().values();
   // Twist of X_BE(v) relative to X_BE(v0): (p - p0, log(R R0^T)).

@@ -10,10 +10,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "builtin_kernels.hpp"
 #include "cli_helpers.hpp"
-#include "gough_kernel.hpp"
-#include "h4_kernel.hpp"
-#include "i4_kernel.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
@@ -108,15 +106,10 @@ TEST_CASE("render truth: limb planes, lines and board pose agree with independen
 }
 
 TEST_CASE("built-in scenes see every rod and the whole board over the workspace") {
-  const i4::I4Model i4;
-  const h4::H4Model h4;
-  const gough::GoughModel gough;
-  for (const MechanismModel* model : {static_cast<const MechanismModel*>(&i4),
-                                      static_cast<const MechanismModel*>(&h4),
-                                      static_cast<const MechanismModel*>(&gough)}) {
+  for (const auto& model : pmcal::testing::builtin_models()) {
     const SceneFile file = default_scene(model->name());
     Scene scene;
-    scene.model = model;
+    scene.model = model.get();
     scene.xi = model->nominal().values();
     scene.setup.X_CB = file.X_BC.inverse();
     scene.setup.X_ET = file.X_ET;
@@ -128,7 +121,7 @@ TEST_CASE("built-in scenes see every rod and the whole board over the workspace"
       const Rendering r = render(scene, clean(1));
       INFO(model->name() << " at X = " << X.transpose());
       // The board may hide up to two thirds of a gough leg (docs/rendering.md).
-      for (const RodTruth& rod : r.rods) CHECK(rod.visible_fraction > (model == &gough ? 0.3 : 0.5));
+      for (const RodTruth& rod : r.rods) CHECK(rod.visible_fraction > (model->name() == "gough" ? 0.3 : 0.5));
       for (const Eigen::Vector2d& c : r.corner_pixels)
         CHECK((c.x() > 10 && c.y() > 10 && c.x() < 1014 && c.y() < 758));
       // Squares of at least 12 px.

@@ -12,9 +12,7 @@
 #include <fmt/format.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include "gough_kernel.hpp"
-#include "h4_kernel.hpp"
-#include "i4_kernel.hpp"
+#include "builtin_kernels.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/urdf/urdf.hpp"
@@ -207,7 +205,13 @@ struct Models {
   pmcal::gough::GoughModel gough;
   pmcal::h4::H4Model h4;
   pmcal::KernelModel<FiveBarKernel> fivebar;
-  std::vector<const MechanismModel*> all() const { return {&i4, &gough, &h4, &fivebar}; }
+  std::vector<std::shared_ptr<const MechanismModel>> builtin = pmcal::testing::builtin_models();
+  std::vector<const MechanismModel*> all() const {
+    std::vector<const MechanismModel*> models;
+    for (const auto& model : builtin) models.push_back(model.get());
+    models.push_back(&fivebar);
+    return models;
+  }
 };
 
 }  // namespace

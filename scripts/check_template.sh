@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds examples/out_of_tree/template against an installed pmcal and checks that the installed
-# `pmcal` finds and runs the plugin.
+# `pmcal` finds the plugin, passes `pmcal check` on it and runs it.
 #   scripts/check_template.sh [install prefix, default /tmp/pmcal-install]
 set -euo pipefail
 
@@ -24,6 +24,9 @@ export PMCAL_PLUGIN_PATH="$work/build"
 plugins=$("$pmcal" plugins 2>&1) || { echo "$plugins" >&2; fail "'pmcal plugins' failed"; }
 grep -qw biglide <<<"$plugins" || { echo "$plugins" >&2; fail "'pmcal plugins' does not list biglide"; }
 
+# The kernel against its own truths (Jacobian, round trips, derivatives, rods).
+out=$("$pmcal" check biglide 2>&1) || { echo "$out" >&2; fail "'pmcal check biglide' failed"; }
+
 printf 'x,z\n0.0,-0.4\n0.1,-0.3\n' >"$work/poses.csv"
 out=$("$pmcal" eval biglide ikm --input "$work/poses.csv" 2>&1) ||
   { echo "$out" >&2; fail "'pmcal eval biglide ikm' failed"; }
@@ -35,4 +38,4 @@ back=$("$pmcal" eval biglide dkm --input "$work/joints.csv" 2>&1) ||
   { echo "$back" >&2; fail "'pmcal eval biglide dkm' failed"; }
 head -1 <<<"$back" | grep -qx 'x,z' || { echo "$back" >&2; fail "'pmcal eval biglide dkm' printed no x,z header"; }
 
-echo "check_template: OK (biglide built against $prefix, listed and evaluated)"
+echo "check_template: OK (biglide built against $prefix, listed, checked and evaluated)"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs docs/adding_a_mechanism.md against an installed pmcal: copies the out-of-tree
 # 3-RPR (examples/out_of_tree/rpr3) to a temporary folder, builds it against the
-# install, checks it with `pmcal plugins`, `eval` and `identifiability`, simulates,
+# install, checks it with `pmcal plugins`, `check`, `eval` and `identifiability`, simulates,
 # observes and calibrates one session, and runs the walk-through's experiment.
 # Fails unless every step succeeds and the results are sane: the calibrated geometry
 # within 4 standard deviations of the simulated truth, every reported number finite.
@@ -31,9 +31,11 @@ run cmake --build "$work/rpr3/build" -j2
 export PMCAL_PLUGIN_PATH="$work/rpr3/build"
 cd "$work/rpr3"
 
-# Step 4: pmcal finds the plugin and evaluates it; DKM(IKM(X)) gives X back.
+# Step 4: pmcal finds the plugin, `pmcal check` passes on it, and it evaluates;
+# DKM(IKM(X)) gives X back.
 plugins=$("$pmcal" plugins 2>&1) || { echo "$plugins" >&2; fail "'pmcal plugins' failed"; }
 grep -Eq '^mechanism +rpr3 ' <<<"$plugins" || { echo "$plugins" >&2; fail "'pmcal plugins' does not list rpr3"; }
+out=$("$pmcal" check rpr3 --poses 50 2>&1) || { echo "$out" >&2; fail "'pmcal check rpr3' failed"; }
 "$pmcal" eval rpr3 ikm --input poses.csv >"$work/joints.csv" 2>"$work/step.log" ||
   { cat "$work/step.log" >&2; fail "'pmcal eval rpr3 ikm' failed"; }
 "$pmcal" eval rpr3 dkm --input "$work/joints.csv" >"$work/back.csv" 2>"$work/step.log" ||

@@ -44,9 +44,10 @@ nlohmann::json to_json(const testing::MechanismCheckReport& report) {
 Action add_check_command(CLI::App& app, const Globals& globals) {
   auto opt = std::make_shared<CheckCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "check", "Check a mechanism's kernel on random workspace poses: its Jacobian against the "
-               "IKM's automatic derivative, round trips, derivatives against central differences, "
-               "rods against the IKM. Exit 0 when every check passes, 2 when one fails");
+      "check",
+      "Check a mechanism's kernel on random workspace poses: its Jacobian against the "
+      "IKM's automatic derivative, round trips, derivatives against central differences, "
+      "rods against the IKM. Exit 0 when every check passes, 2 when one fails");
   cmd->add_option("mechanism", opt->mechanism, "Mechanism plugin name (see `pmcal plugins`)")
       ->required();
   cmd->add_option("--geometry", opt->geometry, "Geometry YAML (default: the nominal geometry)")

@@ -9,9 +9,9 @@
 #include "pmcal/core/testing/check_mechanism.hpp"
 #include "pmcal_catch.hpp"
 
+using Catch::Contains;
 using pmcal::testing::CheckResult;
 using pmcal::testing::MechanismCheckReport;
-using Catch::Contains;
 
 namespace {
 
@@ -45,9 +45,9 @@ TEMPLATE_LIST_TEST_CASE("the built-in kernels pass every check", "[check]",
   CHECK(report.passed());
   CHECK(report.poses.size() == 20);
   // The checks every kernel has ran on every pose and compared something.
-  for (const char* name : {"jacobian = IKM's automatic dq/dX", "dkm(ikm(X)) = X", "ikm: dq/dxi",
-                           "jacobian: dJ/dxi", "legs: d(A,B)/dX", "end_effector: dtwist/dxi",
-                           "legs: A moved by its own actuator only"}) {
+  for (const char* name :
+       {"jacobian = IKM's automatic dq/dX", "dkm(ikm(X)) = X", "ikm: dq/dxi", "jacobian: dJ/dxi",
+        "legs: d(A,B)/dX", "end_effector: dtwist/dxi", "legs: A moved by its own actuator only"}) {
     INFO(name);
     CHECK(result(report, name).poses == 20);
     CHECK(result(report, name).compared > 0);
@@ -57,7 +57,8 @@ TEMPLATE_LIST_TEST_CASE("the built-in kernels pass every check", "[check]",
         model.has_jacobian_from_directions());
 }
 
-TEST_CASE("a kernel with one wrong Jacobian entry fails, naming the entry and the pose", "[check]") {
+TEST_CASE("a kernel with one wrong Jacobian entry fails, naming the entry and the pose",
+          "[check]") {
   const pmcal::KernelModel<pmcal::testing::WrongJacobianKernel> model;
   const MechanismCheckReport report = check(model);
   INFO(report.summary());
@@ -65,8 +66,8 @@ TEST_CASE("a kernel with one wrong Jacobian entry fails, naming the entry and th
   const CheckResult& J = result(report, "jacobian = IKM's automatic dq/dX");
   CHECK(J.failure_count == 10);  // one entry, every pose
   REQUIRE_FALSE(J.failures.empty());
-  CHECK_THAT(J.failures[0], Contains("J(2,3) = dq2/dZ") && Contains("at pose (X=") &&
-                                Contains("tolerance"));
+  CHECK_THAT(J.failures[0],
+             Contains("J(2,3) = dq2/dZ") && Contains("at pose (X=") && Contains("tolerance"));
   // A wrong J ~1 % off: the error is far above the tolerance.
   CHECK(J.worst_error > 1e-4);
   CHECK(J.worst_error > 1e4 * J.worst_tolerance);
@@ -128,8 +129,10 @@ TEST_CASE("pmcal check exits 0 on the built-ins and non-zero on a broken plugin"
       pmcal::testing::run_pmcal_in(dir, plugins + " check wrong_jacobian --poses 5");
   INFO(bad.out << bad.err);
   CHECK(bad.exit_code == 2);
-  CHECK_THAT(bad.out, Contains("FAIL jacobian = IKM's automatic dq/dX") && Contains("J(2,3) = dq2/dZ"));
-  CHECK_THAT(bad.err, Contains("'wrong_jacobian' fails") && Contains("jacobian = IKM's automatic dq/dX"));
+  CHECK_THAT(bad.out,
+             Contains("FAIL jacobian = IKM's automatic dq/dX") && Contains("J(2,3) = dq2/dZ"));
+  CHECK_THAT(bad.err,
+             Contains("'wrong_jacobian' fails") && Contains("jacobian = IKM's automatic dq/dX"));
 
   const pmcal::testing::Run legs =
       pmcal::testing::run_pmcal_in(dir, plugins + " check wrong_legs --poses 5 --json");

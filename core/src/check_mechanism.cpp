@@ -83,9 +83,15 @@ struct Context {
   std::vector<std::string> joints, params;
 
   std::string pose(const VectorXd& X) const { return describe(X, model.pose_names()); }
-  Namer joint() const { return [this](Eigen::Index i) { return joints[i]; }; }
-  Namer param() const { return [this](Eigen::Index j) { return params[j]; }; }
-  Namer coordinate() const { return [this](Eigen::Index j) { return model.pose_names()[j]; }; }
+  Namer joint() const {
+    return [this](Eigen::Index i) { return joints[i]; };
+  }
+  Namer param() const {
+    return [this](Eigen::Index j) { return params[j]; };
+  }
+  Namer coordinate() const {
+    return [this](Eigen::Index j) { return model.pose_names()[j]; };
+  }
   Namer j_entry() const {
     return [this](Eigen::Index k) {
       const Eigen::Index m = model.pose_dim();
@@ -130,8 +136,8 @@ class Recorder {
   void compare(const MatrixXd& got, const MatrixXd& truth, const MatrixXd& tolerance,
                const std::string& where, const Namer& row, const Namer& col) {
     if (got.rows() != truth.rows() || got.cols() != truth.cols())
-      return fail(fmt::format("{}: {} x {} values, expected {} x {}", where, got.rows(),
-                              got.cols(), truth.rows(), truth.cols()));
+      return fail(fmt::format("{}: {} x {} values, expected {} x {}", where, got.rows(), got.cols(),
+                              truth.rows(), truth.cols()));
     for (Eigen::Index i = 0; i < got.rows(); ++i)
       for (Eigen::Index j = 0; j < got.cols(); ++j) {
         if (std::isnan(truth(i, j)) || std::isnan(tolerance(i, j))) continue;
@@ -216,8 +222,8 @@ Differences central_differences(const Function& f, const VectorXd& x, Eigen::Ind
     // Richardson: d1 = f' + c h^2, d2 = f' + 4 c h^2; (4 d1 - d2) / 3 cancels c h^2,
     // and |d1 - d2| = 3 c h^2 bounds what is left with a wide margin.
     d.value.col(j) = (4 * d1 - d2) / 3;
-    d.tolerance.col(j) = (d1 - d2).cwiseAbs() + (noise / h) * scale +
-                         1e-10 * (1.0 + d1.array().abs()).matrix();
+    d.tolerance.col(j) =
+        (d1 - d2).cwiseAbs() + (noise / h) * scale + 1e-10 * (1.0 + d1.array().abs()).matrix();
   }
   return d;
 }
@@ -240,14 +246,15 @@ CheckResult check_jacobian(const Context& c) {
       c.model.ikm(c.xi, X, nullptr, &dq_dX);
       const MatrixXd J = c.model.jacobian(c.xi, X);
       const Namer entry = [&](Eigen::Index k) { return c.j_entry()(k); };
-      rec.compare(row_major(J), row_major(dq_dX), exact_tolerance(row_major(dq_dX)),
-                  fmt::format("at pose {}", c.pose(X)),
-                  [&](Eigen::Index k) {
-                    const Eigen::Index m = c.model.pose_dim();
-                    return fmt::format("{} = d{}/d{}", entry(k), c.joints[k / m],
-                                       c.model.pose_names()[k % m]);
-                  },
-                  nullptr);
+      rec.compare(
+          row_major(J), row_major(dq_dX), exact_tolerance(row_major(dq_dX)),
+          fmt::format("at pose {}", c.pose(X)),
+          [&](Eigen::Index k) {
+            const Eigen::Index m = c.model.pose_dim();
+            return fmt::format("{} = d{}/d{}", entry(k), c.joints[k / m],
+                               c.model.pose_names()[k % m]);
+          },
+          nullptr);
     });
   return rec.result();
 }
@@ -273,9 +280,10 @@ CheckResult check_dkm_of_ikm(const Context& c) {
                   fmt::format("at pose {}", c.pose(X)), c.coordinate(), nullptr);
     });
   if (other_assembly)
-    rec.note(fmt::format("{} poses: from the workspace centre the DKM found another assembly; "
-                         "checked from a seed near X",
-                         other_assembly));
+    rec.note(
+        fmt::format("{} poses: from the workspace centre the DKM found another assembly; "
+                    "checked from a seed near X",
+                    other_assembly));
   return rec.result();
 }
 
@@ -314,30 +322,31 @@ std::vector<CheckResult> check_parameter_derivatives(const Context& c) {
     ikm_xi.at(c, X, [&] {
       MatrixXd dq_dxi;
       m.ikm(c.xi, X, &dq_dxi);
-      check_against_differences(ikm_xi, c, X, dq_dxi, [&](const VectorXd& p) { return m.ikm(p, X); },
-                                c.xi, c.joint(), c.param());
+      check_against_differences(
+          ikm_xi, c, X, dq_dxi, [&](const VectorXd& p) { return m.ikm(p, X); }, c.xi, c.joint(),
+          c.param());
     });
     MatrixXd dJ_dxi, dJ_dX;
     J_xi.at(c, X, [&] {
       m.jacobian(c.xi, X, &dJ_dxi, &dJ_dX);
-      check_against_differences(J_xi, c, X, dJ_dxi,
-                                [&](const VectorXd& p) { return row_major(m.jacobian(p, X)); },
-                                c.xi, c.j_entry(), c.param());
+      check_against_differences(
+          J_xi, c, X, dJ_dxi, [&](const VectorXd& p) { return row_major(m.jacobian(p, X)); }, c.xi,
+          c.j_entry(), c.param());
     });
     J_X.at(c, X, [&] {
       m.jacobian(c.xi, X, &dJ_dxi, &dJ_dX);
-      check_against_differences(J_X, c, X, dJ_dX,
-                                [&](const VectorXd& x) { return row_major(m.jacobian(c.xi, x)); },
-                                X, c.j_entry(), c.coordinate());
+      check_against_differences(
+          J_X, c, X, dJ_dX, [&](const VectorXd& x) { return row_major(m.jacobian(c.xi, x)); }, X,
+          c.j_entry(), c.coordinate());
     });
     dkm_xi.at(c, X, [&] {
       const VectorXd q = m.ikm(c.xi, X);
       MatrixXd dX_dxi;
       m.dkm(c.xi, q, &X, &dX_dxi);
       // The DKM's Newton stops at a joint residual of ~1e-13: its rounding is larger.
-      check_against_differences(dkm_xi, c, X, dX_dxi,
-                                [&](const VectorXd& p) { return m.dkm(p, q, &X); }, c.xi,
-                                c.coordinate(), c.param(), 1e-11, &c.periods);
+      check_against_differences(
+          dkm_xi, c, X, dX_dxi, [&](const VectorXd& p) { return m.dkm(p, q, &X); }, c.xi,
+          c.coordinate(), c.param(), 1e-11, &c.periods);
     });
   }
   return {ikm_xi.result(), J_xi.result(), J_X.result(), dkm_xi.result()};
@@ -356,15 +365,15 @@ std::vector<CheckResult> check_leg_derivatives(const Context& c) {
     };
     by_xi.at(c, X, [&] {
       m.legs(c.xi, X, &d);
-      check_against_differences(by_xi, c, X, stacked(true),
-                                [&](const VectorXd& p) { return rod_ends(m.legs(p, X)); }, c.xi,
-                                rod_entry(), c.param());
+      check_against_differences(
+          by_xi, c, X, stacked(true), [&](const VectorXd& p) { return rod_ends(m.legs(p, X)); },
+          c.xi, rod_entry(), c.param());
     });
     by_X.at(c, X, [&] {
       m.legs(c.xi, X, &d);
-      check_against_differences(by_X, c, X, stacked(false),
-                                [&](const VectorXd& x) { return rod_ends(m.legs(c.xi, x)); }, X,
-                                rod_entry(), c.coordinate());
+      check_against_differences(
+          by_X, c, X, stacked(false), [&](const VectorXd& x) { return rod_ends(m.legs(c.xi, x)); },
+          X, rod_entry(), c.coordinate());
     });
   }
   return {by_xi.result(), by_X.result()};
@@ -378,15 +387,15 @@ std::vector<CheckResult> check_end_effector(const Context& c) {
     Eigen::Isometry3d X_BE;
     by_X.at(c, X, [&] {
       X_BE = m.end_effector(c.xi, X, &dX, &dxi);
-      check_against_differences(by_X, c, X, dX,
-                                [&](const VectorXd& x) { return twist(m.end_effector(c.xi, x), X_BE); },
-                                X, twist_entry(), c.coordinate());
+      check_against_differences(
+          by_X, c, X, dX, [&](const VectorXd& x) { return twist(m.end_effector(c.xi, x), X_BE); },
+          X, twist_entry(), c.coordinate());
     });
     by_xi.at(c, X, [&] {
       X_BE = m.end_effector(c.xi, X, &dX, &dxi);
-      check_against_differences(by_xi, c, X, dxi,
-                                [&](const VectorXd& p) { return twist(m.end_effector(p, X), X_BE); },
-                                c.xi, twist_entry(), c.param());
+      check_against_differences(
+          by_xi, c, X, dxi, [&](const VectorXd& p) { return twist(m.end_effector(p, X), X_BE); },
+          c.xi, twist_entry(), c.param());
     });
   }
   return {by_X.result(), by_xi.result()};
@@ -422,9 +431,9 @@ std::vector<CheckResult> check_pose_from_end_effector(const Context& c) {
     });
     by_xi.at(c, X, [&] {
       m.pose_from_end_effector(c.xi, X_BE, &d_tw, &d_xi);
-      check_against_differences(by_xi, c, X, d_xi,
-                                [&](const VectorXd& p) { return m.pose_from_end_effector(p, X_BE); },
-                                c.xi, c.coordinate(), c.param(), 100 * kEps, &c.periods);
+      check_against_differences(
+          by_xi, c, X, d_xi, [&](const VectorXd& p) { return m.pose_from_end_effector(p, X_BE); },
+          c.xi, c.coordinate(), c.param(), 100 * kEps, &c.periods);
     });
   }
   return {inv.result(), by_tw.result(), by_xi.result()};
@@ -499,25 +508,30 @@ std::vector<CheckResult> check_rods(const Context& c) {
         // dA/dX = a g with g = dq_leg/dX: the part of dA/dX off g must vanish.
         const Eigen::RowVectorXd g = dq_dX.row(leg);
         const MatrixXd dA = d[k].dAB_dX.topRows(3);
-        const MatrixXd off = g.squaredNorm() > 0 ? MatrixXd(dA - dA * g.transpose() * g / g.squaredNorm()) : dA;
+        const MatrixXd off =
+            g.squaredNorm() > 0 ? MatrixXd(dA - dA * g.transpose() * g / g.squaredNorm()) : dA;
         Eigen::Index axis, col;
         const double error = off.cwiseAbs().maxCoeff(&axis, &col);
         moved_A.compare(error, kExact * (1 + dA.cwiseAbs().maxCoeff()), [&] {
           const Eigen::RowVectorXd row = dA.row(axis);
-          return fmt::format("rod {} (leg {}) at pose {}: A moves with the pose other than through "
-                             "q{}: dA_{}/dX = ({:.6g}) is no multiple of dq{}/dX = ({:.6g})",
-                             k + 1, leg + 1, c.pose(X), leg + 1, "xyz"[axis],
-                             fmt::join(row.begin(), row.end(), ", "), leg + 1,
-                             fmt::join(g.begin(), g.end(), ", "));
+          return fmt::format(
+              "rod {} (leg {}) at pose {}: A moves with the pose other than through "
+              "q{}: dA_{}/dX = ({:.6g}) is no multiple of dq{}/dX = ({:.6g})",
+              k + 1, leg + 1, c.pose(X), leg + 1, "xyz"[axis],
+              fmt::join(row.begin(), row.end(), ", "), leg + 1,
+              fmt::join(g.begin(), g.end(), ", "));
         });
       }
     });
     lengths.at(c, X, [&] {
       for (std::size_t k = 0; k < rods.size(); ++k) {
         const double len = (rods[k].B - rods[k].A).norm();
-        if (!(std::isfinite(len) && len > 0) || !(std::isfinite(rods[k].radius) && rods[k].radius >= 0))
-          lengths.fail(fmt::format("rod {} at pose {}: length {} and radius {}: not positive "
-                                   "and finite", k + 1, c.pose(X), len, rods[k].radius));
+        if (!(std::isfinite(len) && len > 0) ||
+            !(std::isfinite(rods[k].radius) && rods[k].radius >= 0))
+          lengths.fail(
+              fmt::format("rod {} at pose {}: length {} and radius {}: not positive "
+                          "and finite",
+                          k + 1, c.pose(X), len, rods[k].radius));
         L[k].push_back(len);
         Lmq[k].push_back(len - q[rods[k].leg]);
         Lpq[k].push_back(len + q[rods[k].leg]);
@@ -529,9 +543,10 @@ std::vector<CheckResult> check_rods(const Context& c) {
     const double best = std::min({range(L[k]), range(Lmq[k]), range(Lpq[k])});
     const double top = *std::max_element(L[k].begin(), L[k].end());
     lengths.compare(best, kExact * (1 + top), [&] {
-      return fmt::format("rod {}: |AB| varies by {:.6g} over the poses, |AB| - q by {:.6g}, "
-                         "|AB| + q by {:.6g}: neither constant nor following its actuator",
-                         k + 1, range(L[k]), range(Lmq[k]), range(Lpq[k]));
+      return fmt::format(
+          "rod {}: |AB| varies by {:.6g} over the poses, |AB| - q by {:.6g}, "
+          "|AB| + q by {:.6g}: neither constant nor following its actuator",
+          k + 1, range(L[k]), range(Lmq[k]), range(Lpq[k]));
     });
   }
   return {fixed_B.result(), moved_A.result(), lengths.result()};
@@ -575,7 +590,8 @@ CheckResult check_urdf(const Context& c) {
   }
   VectorXd moved = c.xi;
   for (Eigen::Index j = 0; j < moved.size(); ++j)
-    moved[j] += 1e-3 * (1.0 + static_cast<double>(j) / moved.size()) * std::max(1.0, std::abs(moved[j]));
+    moved[j] +=
+        1e-3 * (1.0 + static_cast<double>(j) / moved.size()) * std::max(1.0, std::abs(moved[j]));
   for (const VectorXd& X : c.poses)
     for (const VectorXd* xi : std::array<const VectorXd*, 2>{&c.xi, &moved})
       rec.at(c, X, [&] {
@@ -609,10 +625,10 @@ std::string MechanismCheckReport::summary() const {
 
 MechanismCheckReport check_mechanism(const MechanismModel& model, const VectorXd& xi,
                                      const CheckOptions& options) {
-  PMCAL_THROW_UNLESS(xi.size() == static_cast<Eigen::Index>(model.parameter_info().size()) &&
-                         xi.allFinite(),
-                     InputError, "geometry for '{}' has {} values (expected {}) or is not finite",
-                     model.name(), xi.size(), model.parameter_info().size());
+  PMCAL_THROW_UNLESS(
+      xi.size() == static_cast<Eigen::Index>(model.parameter_info().size()) && xi.allFinite(),
+      InputError, "geometry for '{}' has {} values (expected {}) or is not finite", model.name(),
+      xi.size(), model.parameter_info().size());
   MechanismCheckReport report;
   report.mechanism = model.name();
   Recorder sampling("sample_workspace: reachable poses", options);

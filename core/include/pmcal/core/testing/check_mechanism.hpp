@@ -21,19 +21,19 @@
 namespace pmcal::testing {
 
 struct CheckOptions {
-  int poses = 20;               ///< random workspace poses (sample_workspace)
-  std::uint64_t seed = 1;       ///< of the poses
-  double tolerance_scale = 1.0; ///< multiplies every tolerance
-  int failures_listed = 5;      ///< messages kept per check; the count is always kept
+  int poses = 20;                ///< random workspace poses (sample_workspace)
+  std::uint64_t seed = 1;        ///< of the poses
+  double tolerance_scale = 1.0;  ///< multiplies every tolerance
+  int failures_listed = 5;       ///< messages kept per check; the count is always kept
 };
 
 /// One check: a function of the model against an independent truth.
 struct CheckResult {
-  std::string name;         ///< the function and what it is checked against
-  bool applicable = true;   ///< false: the mechanism does not declare the function
-  std::string note;         ///< why it is not applicable, or what was skipped
-  int poses = 0;            ///< poses it ran on
-  int compared = 0;         ///< values compared
+  std::string name;        ///< the function and what it is checked against
+  bool applicable = true;  ///< false: the mechanism does not declare the function
+  std::string note;        ///< why it is not applicable, or what was skipped
+  int poses = 0;           ///< poses it ran on
+  int compared = 0;        ///< values compared
   double worst_error = 0.0, worst_tolerance = 0.0;  ///< at the worst error / tolerance
   int failure_count = 0;
   /// The first failures, each naming the function, the pose, the entry, the error

@@ -623,7 +623,7 @@ TEST_CASE("strokes go out as each actuator's <limit> and come back bit for bit",
   CHECK(pmcal::parse_urdf(models.i4, i4, "i4.urdf").strokes().upper.array().isInf().all());
 }
 
-TEST_CASE("a URDF limit without a side keeps the default there; a bad one is refused", "[urdf][strokes]") {
+TEST_CASE("a URDF limit without a side keeps the default there, a bad one is refused", "[urdf][strokes]") {
   const Models models;
   const std::string gough = pmcal::urdf_string(models.gough, models.gough.nominal());
   const auto import = [&](const std::string& text) {

@@ -779,7 +779,12 @@ std::string urdf_string(const MechanismModel& model, const ParameterSet& geometr
       options.reference_pose.size() ? options.reference_pose : workspace_centre(model);
   const UrdfGeometry g = model.urdf_geometry(xi, X_ref);
   check_description(model, g);
-  const Eigen::VectorXd q_ref = ikm_within_strokes(model, geometry, X_ref);
+  Eigen::VectorXd q_ref;
+  try {
+    q_ref = ikm_within_strokes(model, geometry, X_ref);
+  } catch (const WorkspaceError& e) {
+    throw WorkspaceError(fmt::format("the URDF's reference pose: {}", e.what()));
+  }
   const Eigen::Isometry3d X_BE = model.end_effector(xi, X_ref);
   const std::vector<Writer::Limits> limits = actuator_limits(model, geometry, q_ref);
   const int carrier = carrier_leg(g);

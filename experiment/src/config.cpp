@@ -105,10 +105,10 @@ const std::string& default_experiment_text() {
   return text;
 }
 
-ExperimentConfig default_experiment(const PluginLoader& loader) {
-  ExperimentConfig c;  // c.file stays empty: results.json says "the default experiment"
-  c.text = default_experiment_text();
-  const fs::path file = default_experiment_file();
+namespace {
+
+/// `c.text`, read from `file`, parsed into c's session and experiment fields.
+void parse_experiment(const PluginLoader& loader, const fs::path& file, ExperimentConfig& c) {
   YAML::Node doc;
   try {
     doc = YAML::Load(c.text);
@@ -120,6 +120,14 @@ ExperimentConfig default_experiment(const PluginLoader& loader) {
                      file.string());
   c.session = parse_session(loader, doc, file, experiment_fields());
   read_experiment_fields(loader, doc, file, c);
+}
+
+}  // namespace
+
+ExperimentConfig default_experiment(const PluginLoader& loader) {
+  ExperimentConfig c;  // c.file stays empty: results.json says "the default experiment"
+  c.text = default_experiment_text();
+  parse_experiment(loader, default_experiment_file(), c);
   return c;
 }
 
@@ -127,17 +135,7 @@ ExperimentConfig read_experiment_config(const PluginLoader& loader, const fs::pa
   ExperimentConfig c;
   c.file = file;
   c.text = read_text_file(file);
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(c.text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
-  }
-  PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: an experiment configuration must be a YAML map",
-                     file.string());
-  c.session = parse_session(loader, doc, file, experiment_fields());
-  read_experiment_fields(loader, doc, file, c);
+  parse_experiment(loader, file, c);
   return c;
 }
 

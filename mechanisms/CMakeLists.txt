@@ -1,13 +1,13 @@
-# Each mechanism is a package in its folder: a header-only templated kernel (usable
-# directly by tests and benchmarks), a plugin that wraps it in KernelModel, and its data
+# Each mechanism is a package in its folder: a header-only templated kernel (its model
+# instantiated once in a static library for tests and benchmarks), a plugin that wraps it in KernelModel, and its data
 # files (built-in scene, default experiment, report settings), which land in
 # share/pmcal/mechanisms/<name> of the build tree and of the install.
 foreach(mechanism i4 gough h4)
-  add_library(pmcal_kernel_${mechanism} INTERFACE)
+  add_library(pmcal_kernel_${mechanism} STATIC ${mechanism}/model.cpp)
   add_library(pmcal::kernel_${mechanism} ALIAS pmcal_kernel_${mechanism})
-  target_include_directories(pmcal_kernel_${mechanism} INTERFACE
+  target_include_directories(pmcal_kernel_${mechanism} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${mechanism}>)
-  target_link_libraries(pmcal_kernel_${mechanism} INTERFACE pmcal::core)
+  target_link_libraries(pmcal_kernel_${mechanism} PUBLIC pmcal::core)
   pmcal_add_plugin(mechanism ${mechanism} SOURCES ${mechanism}/plugin.cpp)
   file(GLOB data CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${mechanism}/*.yaml")
   pmcal_add_mechanism_data(${mechanism} FILES ${data} BUILD_PREFIX "${PROJECT_BINARY_DIR}")

@@ -270,3 +270,7 @@ inline const char* GoughKernel::Dkm(const double* xi, const double* q, const dou
 using GoughModel = KernelModel<GoughKernel>;
 
 }  // namespace pmcal::gough
+
+// Instantiated once per binary: in gough/model.cpp for the tests and benchmarks that
+// link pmcal::kernel_gough, and in its plugin; elsewhere the Jet code is not compiled again.
+extern template class pmcal::KernelModel<pmcal::gough::GoughKernel>;

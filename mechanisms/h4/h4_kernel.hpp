@@ -230,3 +230,7 @@ struct H4Kernel {
 using H4Model = KernelModel<H4Kernel>;
 
 }  // namespace pmcal::h4
+
+// Instantiated once per binary: in h4/model.cpp for the tests and benchmarks that
+// link pmcal::kernel_h4, and in its plugin; elsewhere the Jet code is not compiled again.
+extern template class pmcal::KernelModel<pmcal::h4::H4Kernel>;

@@ -234,3 +234,7 @@ struct I4Kernel {
 using I4Model = KernelModel<I4Kernel>;
 
 }  // namespace pmcal::i4
+
+// Instantiated once per binary: in i4/model.cpp for the tests and benchmarks that
+// link pmcal::kernel_i4, and in its plugin; elsewhere the Jet code is not compiled again.
+extern template class pmcal::KernelModel<pmcal::i4::I4Kernel>;

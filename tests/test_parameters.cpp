@@ -109,9 +109,20 @@ TEST_CASE("Strokes default to the kernel's and survive a YAML round trip bit for
   CHECK(read.strokes().upper == narrow.upper);
   CHECK(read.values() == gough.values());
 
-  // The I4 declares no stroke: nothing written, unlimited read back.
+  // "No limit" on every side survives too: a file without `strokes:` would give back the
+  // kernel's default [0, 0.3].
+  pmcal::Strokes none = gough.strokes();
+  none.lower.setConstant(-std::numeric_limits<double>::infinity());
+  none.upper.setConstant(std::numeric_limits<double>::infinity());
+  gough.set_strokes(none);
+  ParameterSet unlimited = pmcal::gough::GoughModel().nominal();
+  unlimited.update_from_yaml(gough.to_yaml(), "unlimited round trip");
+  CHECK(unlimited.strokes().lower.array().isInf().all());
+  CHECK(unlimited.strokes().upper.array().isInf().all());
+
+  // The I4 declares no stroke: written as ~, unlimited read back.
   ParameterSet i4 = i4_nominal();
-  CHECK_THAT(i4.to_yaml(), !Catch::Contains("strokes"));
+  CHECK_THAT(i4.to_yaml(), Catch::Contains("q4: [~, ~]"));
   CHECK(i4.strokes().lower.size() == 4);
   CHECK(i4.strokes().lower.array().isInf().all());
   i4.update_from_yaml("mechanism: i4\nstrokes: {q1: [-0.5, 0.5], q2: [~, 0.5], q3: [0, ~], q4: [~, ~]}\n",

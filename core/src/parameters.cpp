@@ -216,8 +216,9 @@ std::string ParameterSet::to_yaml() const {
     if (fixed_[i]) fixed_names.push_back(info_[i].name);
   }
   out += fmt::format("fixed: [{}]\n", fmt::join(fixed_names, ", "));
-  const bool limited = (strokes_.lower.array().isFinite() || strokes_.upper.array().isFinite()).any();
-  if (!limited) return out;
+  // Written even when no side is limited: a file without `strokes:` keeps the kernel's
+  // default strokes on reading, which would undo "no limit".
+  if (strokes_.lower.size() == 0) return out;
   out += "strokes:  # actuator strokes [lower, upper] in joint units (~: no limit); not identified\n";
   const auto side = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("~"); };
   for (Eigen::Index i = 0; i < strokes_.lower.size(); ++i)

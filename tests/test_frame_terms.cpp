@@ -223,3 +223,17 @@ TEST_CASE("Monte Carlo: IKM and legs estimates spread as their reported bounds",
     }
   }
 }
+
+TEST_CASE("locating the camera refuses too few board poses or a sample without one", "[frames]") {
+  const ParameterSet truth = testing::i4_truth();
+  const std::vector<Sample> samples = testing::i4_session(kModel, truth, 20, 1);
+  auto boards = select(samples, sets::kIdentification);
+  const Setup found = initial_setup(kModel, truth.values(), boards);
+  // One pose leaves three free directions, not one: no shift can be singled out.
+  CHECK_THROWS_AS(shared_axis_shift(kModel, truth.values(), found, {boards.front()}), InputError);
+  Sample blind = *boards.front();
+  blind.board.reset();
+  boards.push_back(&blind);
+  CHECK_THROWS_WITH(refine_setup(kModel, truth.values(), found, boards),
+                    Catch::Contains(blind.image) && Catch::Contains("no board pose"));
+}

@@ -72,8 +72,24 @@ Setup initial_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
   return setup;
 }
 
+namespace {
+
+/// The guard every function locating the camera starts with: each sample has a board
+/// pose, and there are at least `needed` of them.
+void check_board_samples(const std::vector<const Sample*>& with_boards, std::size_t needed,
+                         const char* what) {
+  for (const Sample* s : with_boards)
+    PMCAL_THROW_UNLESS(s != nullptr && s->board.has_value(), InputError,
+                       "{}: sample '{}' has no board pose", what, s ? s->image : std::string("?"));
+  PMCAL_THROW_UNLESS(with_boards.size() >= needed, InputError,
+                     "{} needs at least {} board poses, got {}", what, needed, with_boards.size());
+}
+
+}  // namespace
+
 Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup setup,
                    const std::vector<const Sample*>& with_boards) {
+  check_board_samples(with_boards, 3, "refining the camera pose");
   std::vector<Eigen::Isometry3d> X_BE;
   for (const Sample* s : with_boards) X_BE.push_back(model.end_effector(xi, model.dkm(xi, s->q)));
   const auto n = static_cast<Eigen::Index>(with_boards.size());
@@ -124,6 +140,7 @@ Setup refine_setup(const MechanismModel& model, const Eigen::VectorXd& xi, Setup
 std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> shared_axis_shift(
     const MechanismModel& model, const Eigen::VectorXd& xi, const Setup& setup,
     const std::vector<const Sample*>& with_boards) {
+  check_board_samples(with_boards, 2, "the shift along a shared rotation axis");
   const auto count = static_cast<Eigen::Index>(with_boards.size());
   Eigen::MatrixXd A(3 * count, 6);
   for (Eigen::Index k = 0; k < count; ++k) {

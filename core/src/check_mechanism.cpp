@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -414,25 +415,26 @@ std::vector<CheckResult> check_pose_from_end_effector(const Context& c) {
   } catch (const std::exception&) {  // reported below, pose by pose
   }
   for (const VectorXd& X : c.poses) {
-    Eigen::Isometry3d X_BE;
+    std::optional<Eigen::Isometry3d> X_BE;  // empty when end_effector failed at X
     MatrixXd d_tw, d_xi;
     inv.at(c, X, [&] {
       X_BE = m.end_effector(c.xi, X);
-      const VectorXd back = m.pose_from_end_effector(c.xi, X_BE, &d_tw, &d_xi);
+      const VectorXd back = m.pose_from_end_effector(c.xi, *X_BE, &d_tw, &d_xi);
       inv.compare(wrapped(back - X, c.periods) + X, X, exact_tolerance(X),
                   fmt::format("at pose {}", c.pose(X)), c.coordinate(), nullptr);
     });
+    if (!X_BE) continue;  // inv reported why
     by_tw.at(c, X, [&] {
-      m.pose_from_end_effector(c.xi, X_BE, &d_tw, &d_xi);
+      m.pose_from_end_effector(c.xi, *X_BE, &d_tw, &d_xi);
       check_against_differences(
           by_tw, c, X, d_tw,
-          [&](const VectorXd& t) { return m.pose_from_end_effector(c.xi, perturbed(X_BE, t)); },
+          [&](const VectorXd& t) { return m.pose_from_end_effector(c.xi, perturbed(*X_BE, t)); },
           VectorXd::Zero(6), c.coordinate(), twist_entry(), 100 * kEps, &c.periods);
     });
     by_xi.at(c, X, [&] {
-      m.pose_from_end_effector(c.xi, X_BE, &d_tw, &d_xi);
+      m.pose_from_end_effector(c.xi, *X_BE, &d_tw, &d_xi);
       check_against_differences(
-          by_xi, c, X, d_xi, [&](const VectorXd& p) { return m.pose_from_end_effector(p, X_BE); },
+          by_xi, c, X, d_xi, [&](const VectorXd& p) { return m.pose_from_end_effector(p, *X_BE); },
           c.xi, c.coordinate(), c.param(), 100 * kEps, &c.periods);
     });
   }
@@ -533,8 +535,10 @@ std::vector<CheckResult> check_rods(const Context& c) {
                           "and finite",
                           k + 1, c.pose(X), len, rods[k].radius));
         L[k].push_back(len);
-        Lmq[k].push_back(len - q[rods[k].leg]);
-        Lpq[k].push_back(len + q[rods[k].leg]);
+        const int leg = rods[k].leg;
+        if (leg < 0 || leg >= q.size()) continue;  // moved_A reports it
+        Lmq[k].push_back(len - q[leg]);
+        Lpq[k].push_back(len + q[leg]);
       }
     });
   }

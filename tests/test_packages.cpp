@@ -94,7 +94,7 @@ TEST_CASE("built-in scenes: each package's scene.yaml places the camera and boar
 
 TEST_CASE("compared combinations: the I4's are the paper's Table I; without report.yaml, identifiable") {
   const std::vector<std::string> names = {"L", "H", "D", "S", "q02", "q03", "q04"};
-  const std::vector<Combination> i4 = compared_combinations("i4", nullptr);
+  const std::vector<Combination> i4 = compared_combinations(default_experiment(PluginLoader()), nullptr);
   REQUIRE(i4.size() == 4);
   // L, H - D, S - q02/2, S - q04/2 + q03/2 (Renaud et al. 2004, Table I).
   Eigen::MatrixXd expected(4, 7);
@@ -106,10 +106,11 @@ TEST_CASE("compared combinations: the I4's are the paper's Table I; without repo
 
   IdentifiabilityReport report;
   report.identifiable = {Combination{{{"d", 1.0}, {"s", 2.0}}}};
-  const std::vector<Combination> h4 = compared_combinations("h4", &report);
+  ExperimentConfig h4_config;  // the H4 package ships no report.yaml
+  const std::vector<Combination> h4 = compared_combinations(h4_config, &report);
   REQUIRE(h4.size() == 1);
   CHECK(h4[0].text() == report.identifiable[0].text());
-  CHECK(compared_combinations("h4", nullptr).empty());
+  CHECK(compared_combinations(h4_config, nullptr).empty());
 }
 
 TEST_CASE("default experiment: share/pmcal/experiments/default.yaml, the I4 package's experiment") {
@@ -166,5 +167,35 @@ TEST_CASE("mechanism packages: a missing or broken package file is refused by na
       parse_scene(YAML::Load("mechanism: h4\nboard: chessboard:5x4:0.03\n"), "over.yaml", {}, loader);
   CHECK((s.X_BC.translation() - Eigen::Vector3d(0, 0, 2)).norm() == 0.0);
   CHECK(s.board.text() == "chessboard:5x4:0.03");
+  fs::remove_all(prefix);
+}
+
+TEST_CASE("report.yaml: read from the package the experiment's loader finds, its terms checked") {
+  const fs::path prefix = prefix_with_h4("packages_report");
+  const fs::path plugins = prefix / PMCAL_TEST_PLUGIN_SUBDIR;
+  fs::copy_file(fs::path(PMCAL_TEST_PLUGIN_DIR) / "pmcal_identifier_ikm.so",
+                plugins / "pmcal_identifier_ikm.so", fs::copy_options::overwrite_existing);
+  const PluginLoader loader({plugins}, false);
+  const fs::path package = prefix / PMCAL_TEST_DATA_SUBDIR / "mechanisms" / "h4";
+  fs::create_directories(package);
+  fs::copy_file(kSource / "mechanisms/h4/scene.yaml", package / "scene.yaml");
+  const fs::path config = testing::write_file(prefix, "h4.yaml",
+                                              "mechanism: h4\nmethods: [ikm]\nproposed: ikm\n");
+
+  // The default path's H4 package ships no report.yaml; this one does.
+  testing::write_file(package, "report.yaml",
+                      "compared_combinations: [{d: 1, s: -0.5}]\n"
+                      "published: {table_ii: \"(figures of a paper)\"}\n");
+  const ExperimentConfig c = read_experiment_config(loader, config);
+  const std::vector<Combination> named = compared_combinations(c, nullptr);
+  REQUIRE(named.size() == 1);
+  CHECK(named[0].vector({"d", "s"}) == Eigen::Vector2d(1.0, -0.5));
+  CHECK(c.published.at("table_ii") == "(figures of a paper)");
+
+  // A term that is no parameter of the H4 is an error naming the file, line and name.
+  testing::write_file(package, "report.yaml", "compared_combinations:\n  - {d: 1, D: -1}\n");
+  CHECK_THROWS_WITH(read_experiment_config(loader, config),
+                    Contains((package / "report.yaml").string() + ":2") &&
+                        Contains("'D' is not a parameter of the mechanism"));
   fs::remove_all(prefix);
 }

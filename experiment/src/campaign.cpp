@@ -218,11 +218,9 @@ json run_trial(const Campaign& c, int index, int level, double scale,
     t[which] = e;
   }
   json methods;
-  // The image trial goes through calibrate()'s checks; the direct trials, whose pose
-  // sets were checked at the truth, through the fast path.
-  // (calibrate()'s reference check copies the first identification image's rods to
-  // 100 poses, which fails when the observers missed that image's rods: trial 0 too
-  // takes the fast path, its pose sets being those checked at the truth.)
+  // Every trial, the image one too, takes the fast path: the pose sets were checked at
+  // the truth. (calibrate()'s reference check copies the first identification image's
+  // rods to 100 poses, which fails when the observers missed that image's rods.)
   const bool checked = false;
   for (const std::string& m : cfg.methods) methods[m] = run_method(c, m, samples, detail, checked);
   t["methods"] = methods;

@@ -120,6 +120,9 @@ void parse_experiment(const PluginLoader& loader, const fs::path& file, Experime
                      file.string());
   c.session = parse_session(loader, doc, file, experiment_fields());
   read_experiment_fields(loader, doc, file, c);
+  internal::PackageReport package = internal::package_report(loader, *c.session.model);
+  c.package_combinations = std::move(package.compared_combinations);
+  c.published = std::move(package.published);
 }
 
 }  // namespace
@@ -139,11 +142,9 @@ ExperimentConfig read_experiment_config(const PluginLoader& loader, const fs::pa
   return c;
 }
 
-std::vector<Combination> compared_combinations(const std::string& mechanism,
+std::vector<Combination> compared_combinations(const ExperimentConfig& config,
                                                const IdentifiabilityReport* report) {
-  // Those the mechanism's package names (its report.yaml), else the identifiable ones.
-  std::vector<Combination> named = internal::package_report(mechanism).compared_combinations;
-  if (!named.empty()) return named;
+  if (!config.package_combinations.empty()) return config.package_combinations;
   return report ? report->identifiable : std::vector<Combination>{};
 }
 

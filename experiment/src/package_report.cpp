@@ -1,5 +1,9 @@
 #include "package_report.hpp"
 
+#include <algorithm>
+
+#include <fmt/ranges.h>
+
 #include "pmcal/core/io.hpp"
 #include "pmcal/loader/loader.hpp"
 #include "yaml_fields.hpp"
@@ -10,7 +14,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Combination combination(const YAML::Node& node, const fs::path& file, const std::string& field) {
+Combination combination(const YAML::Node& node, const fs::path& file, const std::string& field,
+                        const std::vector<std::string>& parameters) {
   PMCAL_THROW_UNLESS(node.IsMap() && node.size() > 0, InputError,
                      "{}: field '{}' must be a map of parameter names to coefficients, "
                      "e.g. {{H: 1, D: -1}}",
@@ -18,6 +23,9 @@ Combination combination(const YAML::Node& node, const fs::path& file, const std:
   Combination c;
   for (const auto& kv : node) {
     const std::string name = as_string(kv.first, file, field);
+    PMCAL_THROW_UNLESS(std::find(parameters.begin(), parameters.end(), name) != parameters.end(),
+                       InputError, "{}: field '{}': '{}' is not a parameter of the mechanism ({})",
+                       where(file, kv.first), field, name, fmt::join(parameters, ", "));
     c.terms.emplace_back(name, as_double(kv.second, file, field + "." + name));
   }
   return c;
@@ -25,7 +33,7 @@ Combination combination(const YAML::Node& node, const fs::path& file, const std:
 
 }  // namespace
 
-PackageReport read_package_report(const fs::path& file) {
+PackageReport read_package_report(const fs::path& file, const std::vector<std::string>& parameters) {
   YAML::Node doc;
   try {
     doc = YAML::Load(read_text_file(file));
@@ -41,7 +49,7 @@ PackageReport read_package_report(const fs::path& file) {
                        where(file, list));
     for (std::size_t k = 0; k < list.size(); ++k)
       r.compared_combinations.push_back(
-          combination(list[k], file, fmt::format("compared_combinations[{}]", k)));
+          combination(list[k], file, fmt::format("compared_combinations[{}]", k), parameters));
   }
   if (const YAML::Node p = doc["published"]) {
     check_map(p, file, "published", {"table_ii", "table_iii"});
@@ -52,10 +60,13 @@ PackageReport read_package_report(const fs::path& file) {
   return r;
 }
 
-PackageReport package_report(const std::string& mechanism) {
-  const PluginLoader loader;
-  if (const auto file = mechanism_data_file(loader, mechanism, "report.yaml"))
-    return read_package_report(*file);
+PackageReport package_report(const PluginLoader& loader, const MechanismModel& model) {
+  if (const auto file = mechanism_data_file(loader, model.name(), "report.yaml")) {
+    const ParameterSet nominal = model.nominal();
+    std::vector<std::string> names;
+    for (const ParameterInfo& p : nominal.info()) names.push_back(p.name);
+    return read_package_report(*file, names);
+  }
   return {};
 }
 

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "pmcal/core/mechanism.hpp"
 #include "pmcal/identification/identifiability.hpp"
+#include "pmcal/loader/loader.hpp"
 
 namespace pmcal::internal {
 
@@ -18,11 +20,13 @@ struct PackageReport {
   std::map<std::string, std::string> published;
 };
 
-/// Reads `file`; InputError naming the file, line and field on any error.
-PackageReport read_package_report(const std::filesystem::path& file);
+/// Reads `file`; InputError naming the file, line and field on any error, a term
+/// that is not one of `parameters` (the mechanism's) included.
+PackageReport read_package_report(const std::filesystem::path& file,
+                                  const std::vector<std::string>& parameters);
 
-/// The report.yaml of `mechanism`'s package (found by the default plugin search
-/// path); empty settings if it ships none.
-PackageReport package_report(const std::string& mechanism);
+/// The report.yaml of the package of `model` (found by `loader`, as its scene and
+/// experiment are); empty settings if it ships none.
+PackageReport package_report(const PluginLoader& loader, const MechanismModel& model);
 
 }  // namespace pmcal::internal

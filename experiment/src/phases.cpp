@@ -57,6 +57,7 @@ json config_json(const ExperimentConfig& config, int images) {
                         {"locked", spec.counts.locked}};
   cfg["line_length"] = spec.line_length;
   cfg["images"] = images;
+  cfg["published"] = config.published;  // read by the report, also after --merge
   return cfg;
 }
 
@@ -71,7 +72,11 @@ std::map<std::string, Identification> identify_at_truth(const Campaign& c, const
     const Method& method = *c.methods.at(m);
     if (!method.gives_covariance()) continue;
     try {
-      out[m] = *method.run(*c.model, spec.truth, exact).identification;
+      const MethodResult result = method.run(*c.model, spec.truth, exact);
+      PMCAL_THROW_UNLESS(result.identification.has_value(), PluginError,
+                         "method '{}' says it gives a covariance but returned no identification",
+                         m);
+      out[m] = *result.identification;
     } catch (const Error& e) {
       if (errors) (*errors)[m] = {{"error", e.what()}};
     }
@@ -83,12 +88,12 @@ std::map<std::string, Identification> identify_at_truth(const Campaign& c, const
 /// paper's four); otherwise what the first method identifies at the truth.
 std::vector<Combination> campaign_combinations(const Campaign& c) {
   const SessionSpec& spec = c.config->session;
-  std::vector<Combination> named = compared_combinations(spec.model->name(), nullptr);
+  std::vector<Combination> named = compared_combinations(*c.config, nullptr);
   if (!named.empty()) return named;
   const NoiseLevels unit{1e-4, 1e-3, 1e-3, 1e-3};
   const auto at_truth = identify_at_truth(c, unit, nullptr);
   for (const std::string& m : c.config->methods)
-    if (at_truth.count(m)) return compared_combinations(spec.model->name(), &at_truth.at(m).identifiability);
+    if (at_truth.count(m)) return compared_combinations(*c.config, &at_truth.at(m).identifiability);
   return {};
 }
 

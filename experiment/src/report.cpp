@@ -1,7 +1,5 @@
 #include "report.hpp"
 
-#include "package_report.hpp"
-
 #include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -289,8 +287,9 @@ std::string tables(const json& r) {
     for (const auto& level : levels) out += fmt::format("   {:<40}", mc(level, s, "gap_rms"));
     out += "\n";
   }
-  const std::map<std::string, std::string> published =
-      package_report(r["config"]["mechanism"].get<std::string>()).published;
+  std::map<std::string, std::string> published;
+  if (r["config"].contains("published"))
+    published = r["config"]["published"].get<std::map<std::string, std::string>>();
   const auto published_line = [&](const char* table) {
     const auto it = published.find(table);
     return it == published.end() ? std::string() : "  " + it->second + "\n";

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -33,6 +34,11 @@ struct ExperimentConfig {
   std::string noise_scaled = "all";          ///< what the factors scale: all, legs or boards
   bool noise_matched = true;  ///< images: base noise = what the observers achieved in trial 0
   int image_threads = 0;      ///< observers' and renderer's threads (0: the campaign's)
+  /// From the report.yaml of the mechanism's package, read when the configuration is
+  /// (by the same loader): the combinations compared (empty: the identifiable ones) and
+  /// published figures printed beside Tables II and III ("table_ii", "table_iii").
+  std::vector<Combination> package_combinations;
+  std::map<std::string, std::string> published;
 };
 
 /// The default experiment: the installed share/pmcal/experiments/default.yaml (a copy of
@@ -70,10 +76,9 @@ std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& c
 std::string merge_experiments(const std::vector<std::filesystem::path>& shard_dirs,
                               const std::filesystem::path& out, std::ostream* log = nullptr);
 
-/// The combinations a campaign compares: those of the `compared_combinations` of the
-/// mechanism's package report.yaml if it ships one (found on the default plugin search
-/// path); otherwise those `report` identifies.
-std::vector<Combination> compared_combinations(const std::string& mechanism,
+/// The combinations a campaign compares: config.package_combinations if the package
+/// names any; otherwise those `report` identifies.
+std::vector<Combination> compared_combinations(const ExperimentConfig& config,
                                                const IdentifiabilityReport* report);
 
 }  // namespace pmcal

@@ -1,7 +1,7 @@
 // A simulated calibration session, as `pmcal simulate` writes it: a true robot
 // (geometry, camera and board placement), the nominal geometry the calibration
 // starts from, the pose sets of every method, and their observations, either
-// rendered images or direct noisy measurements (identifiers/simulate.hpp).
+// rendered images or direct noisy measurements (pmcal/identification/simulate.hpp).
 #pragma once
 
 #include <yaml-cpp/yaml.h>

@@ -64,6 +64,9 @@ Action add_experiment_command(CLI::App& app, const Globals& globals) {
                 "Print the default configuration (of --mechanism, if given) and exit");
   return [&globals, opt]() {
     const bool tty = ::isatty(::fileno(stderr)) != 0;
+    PMCAL_THROW_UNLESS(!opt->print_default || opt->config.empty(), InputError,
+                       "--print-default prints a default configuration: give no CONFIG with it "
+                       "(--mechanism NAME prints that mechanism's)");
     if (!opt->mechanism.empty()) {
       PMCAL_THROW_UNLESS(opt->config.empty() && opt->merge.empty(), InputError,
                          "--mechanism {} runs that mechanism's experiment: give no CONFIG and no "

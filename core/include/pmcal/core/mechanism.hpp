@@ -146,7 +146,7 @@ class MechanismModel : public PluginObject {
   virtual UrdfGeometry urdf_geometry(const Eigen::VectorXd& xi, const Eigen::VectorXd& X) const = 0;
   /// The geometry a URDF description stands for, each parameter read from one place:
   /// the inverse of urdf_geometry. It does not check that the rest of the description
-  /// agrees; import_urdf (pmcal/urdf.hpp) does, by describing the result again.
+  /// agrees; import_urdf (pmcal/urdf/urdf.hpp) does, by describing the result again.
   virtual Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const = 0;
 
   /// The nominal geometry, with the default fixed/free flags and strokes.

@@ -1,6 +1,6 @@
 // What a mechanism's URDF carries (docs/urdf.md): a small, mechanism-agnostic
 // description of its geometry, from which the framework writes and reads the URDF
-// (pmcal/urdf.hpp). A kernel gives it (`Urdf`) and inverts it (`FromUrdf`); it never
+// (pmcal/urdf/urdf.hpp). A kernel gives it (`Urdf`) and inverts it (`FromUrdf`); it never
 // writes XML.
 //
 // Frames: R_B the base, E the end-effector (MechanismModel::end_effector), P_k the

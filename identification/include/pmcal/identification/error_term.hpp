@@ -1,6 +1,6 @@
 // An error function of the calibration, as a plugin: it turns recorded samples
 // into residual blocks (identify.hpp). The built-in terms are jacobian, ikm and
-// legs (identifiers/plugins/); a method is one term or a mixture of several.
+// legs (identification/plugins/); a method is one term or a mixture of several.
 #pragma once
 
 #include <memory>

@@ -80,7 +80,7 @@ target_compile_definitions(test_packages PRIVATE
   PMCAL_TEST_PLUGIN_SUBDIR="${PMCAL_PLUGIN_SUBDIR}"
   PMCAL_TEST_DATA_SUBDIR="${PMCAL_DATA_SUBDIR}")
 add_dependencies(test_packages pmcal pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4
-  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
+  pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)
 # scripts/check_generic_code.sh passes on the tree and fails on a planted mechanism name.
 add_test(NAME check_generic_code
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_generic_code_test.sh" "${PROJECT_SOURCE_DIR}")

@@ -17,10 +17,11 @@ namespace {
 
 struct CalibrateOptions {
   std::filesystem::path dataset, output = "result.yaml", geometry;
-  std::string method = "jacobian", robust;
+  std::string method = "jacobian", robust, robust_legs;
+  bool scale_sd = false, no_consistency = false;
 };
 
-IdentifyOptions parse_robust(const std::string& spec) {
+IdentifyOptions parse_robust(const std::string& spec, const char* flag) {
   IdentifyOptions options;
   if (spec.empty()) return options;
   const auto colon = spec.find(':');
@@ -31,11 +32,11 @@ IdentifyOptions parse_robust(const std::string& spec) {
       options.robust_scale = std::stod(spec.substr(colon + 1), &used);
       PMCAL_THROW_UNLESS(used == spec.size() - colon - 1 && options.robust_scale > 0, InputError, "");
     } catch (const std::exception&) {
-      throw InputError(fmt::format("--robust '{}': the scale after ':' must be a positive number", spec));
+      throw InputError(fmt::format("{} '{}': the scale after ':' must be a positive number", flag, spec));
     }
   }
   PMCAL_THROW_UNLESS(options.robust_loss == "huber" || options.robust_loss == "cauchy", InputError,
-                     "--robust '{}': expected huber:SCALE or cauchy:SCALE", spec);
+                     "{} '{}': expected huber:SCALE or cauchy:SCALE", flag, spec);
   return options;
 }
 
@@ -76,6 +77,17 @@ std::string identification_yaml(const Identification& id) {
                      "downweighted_blocks: {}}}\n",
                      id.residuals, format_double(id.initial_cost), format_double(id.final_cost),
                      format_double(id.variance_factor), id.downweighted.size());
+  if (!id.groups.empty()) {
+    out += "terms:  # per error term: chi-square, its share of the dof, variance factor, weight\n";
+    for (const GroupFit& g : id.groups)
+      out += fmt::format("  - {{term: {}, blocks: {}, residuals: {}, chi2: {}, redundancy: {}, "
+                         "variance_factor: {}, weight: {}, downweighted: {}}}\n",
+                         g.name, g.blocks, g.residuals, format_double(g.chi2), format_double(g.redundancy),
+                         format_double(g.variance_factor), format_double(g.weight), g.downweighted.size());
+  }
+  out += fmt::format("sd_scaled_by_variance_factor: {}\n", id.sd_scaled ? "true" : "false");
+  out += "warnings:\n";
+  for (const std::string& w : id.warnings) out += fmt::format("  - \"{}\"\n", w);
   return out;
 }
 
@@ -125,6 +137,10 @@ std::string result_yaml(const MechanismModel& model, const ParameterSet& nominal
   const Identification& id = *r.identification;
   out += fmt::format("downweighted_blocks: [{}]  # by the robust loss, in block order\n",
                      fmt::join(id.downweighted, ", "));
+  std::vector<std::string> dropped;
+  for (const GroupFit& g : id.groups)
+    for (const std::string& label : g.downweighted) dropped.push_back(fmt::format("\"{}: {}\"", g.name, label));
+  out += fmt::format("downweighted_observations: [{}]\n", fmt::join(dropped, ", "));
   out += fmt::format("at_bounds: [{}]  # parameters that ended on a physical bound\n",
                      fmt::join(id.at_bounds, ", "));
   out += fmt::format("solver: \"{}\"\n", id.solver_report);
@@ -164,6 +180,13 @@ void print_summary(const MechanismModel& model, const MethodResult& r, const Cal
   if (v.prediction_identified)
     std::cout << fmt::format("held-out prediction error (RMS): nominal {:.3f} mm, identified {:.3f} mm\n",
                              1e3 * v.prediction_nominal->stats.rms, 1e3 * v.prediction_identified->stats.rms);
+  if (r.identification) {
+    for (const GroupFit& g : r.identification->groups)
+      if (!g.downweighted.empty())
+        std::cout << fmt::format("{} term: {} observation(s) down-weighted by the robust loss: {}\n", g.name,
+                                 g.downweighted.size(), fmt::join(g.downweighted, "; "));
+    for (const std::string& w : r.identification->warnings) std::cout << "warning: " << w << "\n";
+  }
   if (r.identification && !r.identification->at_bounds.empty())
     std::cout << fmt::format("warning: ended on a physical bound: {}\n", fmt::join(r.identification->at_bounds, ", "));
 }
@@ -178,12 +201,27 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
                   "A method plugin (`pmcal plugins` lists them), an identifier "
                   "plugin (jacobian, ikm, legs, ...), joint (ikm+legs) or a mixture a+b");
   cmd->add_option("--robust", opt->robust, "Robust loss, huber:SCALE or cauchy:SCALE (in standard deviations)");
+  cmd->add_option("--robust-legs", opt->robust_legs,
+                  "Robust loss on each leg observation of a mixture with board terms (joint, "
+                  "ikm+jacobian), huber:SCALE or cauchy:SCALE");
+  cmd->add_flag("--scale-sd", opt->scale_sd,
+                "Scale the standard deviations by sqrt(variance factor) (default: not scaled)");
+  cmd->add_flag("--no-consistency", opt->no_consistency,
+                "In a mixture, do not down-weight leg terms whose variance factor fails the "
+                "chi-square test against the boards'");
   cmd->add_option("--geometry", opt->geometry,
                   "Nominal geometry, YAML or URDF (default: the dataset's)")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", opt->output, "Result file; the calibrated geometry goes beside it");
   return [&globals, opt]() {
-    const IdentifyOptions options = parse_robust(opt->robust);
+    IdentifyOptions options = parse_robust(opt->robust, "--robust");
+    if (!opt->robust_legs.empty()) {
+      const IdentifyOptions legs = parse_robust(opt->robust_legs, "--robust-legs");
+      options.group_loss = legs.robust_loss;
+      options.group_loss_scale = legs.robust_scale;
+    }
+    options.scale_sd = opt->scale_sd;
+    options.consistency = !opt->no_consistency;
     const std::string mechanism = read_dataset_mechanism(opt->dataset);
     const auto model = globals.loader().load_mechanism(mechanism);
     const Dataset data = read_dataset(opt->dataset, model->num_actuators());

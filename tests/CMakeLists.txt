@@ -50,6 +50,9 @@ pmcal_add_test(test_calibrate SOURCES test_calibrate.cpp
   LIBS pmcal::identification pmcal::kernel_i4 pmcal::i4_legs4)
 add_dependencies(test_calibrate pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
   pmcal_identifier_legs pmcal_method_legs4)
+pmcal_add_test(test_imperfect_data SOURCES test_imperfect_data.cpp
+  LIBS pmcal::identification pmcal::kernel_i4)
+add_dependencies(test_imperfect_data pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)
 pmcal_add_test(test_generality SOURCES test_generality.cpp
   LIBS pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_generality pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs)

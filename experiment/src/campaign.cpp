@@ -67,73 +67,6 @@ NoiseLevels scaled(const NoiseLevels& n, double s, const std::string& which) {
   return {n.board_position * b, n.board_angle * b, n.leg_direction * l, n.leg_moment * l};
 }
 
-/// The camera pose and board offset that best explain the board poses of `samples`
-/// with geometry `xi` fixed: Gauss-Newton on X_CT = X_CB X_BE(DKM(q)) X_ET, each pose
-/// whitened by its standard deviations, from initial_setup(). Every geometry is
-/// validated with its own best placement, so that the gaps compare geometries only.
-Setup fit_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
-                const std::vector<const Sample*>& samples) {
-  FrameUnknowns u;
-  u.reference = initial_setup(model, xi, samples);
-  std::vector<Eigen::Isometry3d> X_BE;
-  std::vector<const BoardObservation*> boards;
-  for (const Sample* s : samples)
-    if (s->board) {
-      X_BE.push_back(model.end_effector(xi, model.dkm(xi, s->q)));
-      boards.push_back(&*s->board);
-    }
-  const auto residuals = [&](const Eigen::VectorXd& nu) {
-    const Setup setup = u.at(nu);
-    Eigen::VectorXd r(6 * static_cast<Eigen::Index>(boards.size()));
-    for (std::size_t k = 0; k < boards.size(); ++k) {
-      const Eigen::Isometry3d X = setup.X_CB * X_BE[k] * setup.X_ET;
-      const auto& b = *boards[k];
-      r.segment<3>(6 * static_cast<Eigen::Index>(k)) =
-          (X.translation() - b.X_CT.translation()).cwiseQuotient(b.sigma.head<3>());
-      r.segment<3>(6 * static_cast<Eigen::Index>(k) + 3) =
-          log_so3(X.linear() * b.X_CT.linear().transpose()).cwiseQuotient(b.sigma.tail<3>());
-    }
-    return r;
-  };
-  // Levenberg-Marquardt. The board offset and the camera position along an axis
-  // the end-effector never turns about are one unknown: the damping holds it.
-  Eigen::VectorXd nu = Eigen::VectorXd::Zero(12);
-  Eigen::VectorXd r = residuals(nu);
-  double cost = r.squaredNorm(), lambda = -1;
-  for (int iteration = 0; iteration < 50; ++iteration) {
-    Eigen::MatrixXd J(r.size(), 12);
-    for (int j = 0; j < 12; ++j) {
-      Eigen::VectorXd plus = nu, minus = nu;
-      plus[j] += 1e-7;
-      minus[j] -= 1e-7;
-      J.col(j) = (residuals(plus) - residuals(minus)) / 2e-7;
-    }
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
-    if (lambda < 0) lambda = 1e-4 * JtJ.diagonal().maxCoeff();
-    bool accepted = false;
-    for (int attempt = 0; attempt < 20 && !accepted; ++attempt) {
-      Eigen::MatrixXd A = JtJ;
-      A.diagonal().array() += lambda;
-      const Eigen::VectorXd step = -A.ldlt().solve(g);
-      const Eigen::VectorXd r_new = residuals(nu + step);
-      if (r_new.allFinite() && r_new.squaredNorm() < cost) {
-        nu += step;
-        r = r_new;
-        const double previous = cost;
-        cost = r.squaredNorm();
-        lambda = std::max(lambda / 10, 1e-12 * JtJ.diagonal().maxCoeff());
-        accepted = true;
-        if (previous - cost < 1e-12 * previous) iteration = 1000;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!accepted) break;
-  }
-  return u.at(nu);
-}
-
 namespace {
 
 /// Gaps, straightness and held-out prediction of geometry `xi` seen with `setup`.
@@ -177,11 +110,21 @@ json run_method(const Campaign& c, const std::string& name, const std::vector<Sa
   try {
     MethodOptions options;
     options.checked = checked;
+    options.identify.scale_sd = c.config->scale_sd;
     const MethodResult r = c.methods.at(name)->run(*c.model, c.config->session.nominal, samples, options);
     out["combinations"] = vec(c.values(r.geometry));
     if (r.identification) {
       out["sd"] = vec(c.sds(*r.identification));
       out["variance_factor"] = r.identification->variance_factor;
+      if (r.identification->groups.size() > 1) {
+        json terms;
+        for (const GroupFit& g : r.identification->groups)
+          terms[g.name] = {{"variance_factor", g.variance_factor},
+                           {"weight", g.weight},
+                           {"downweighted", g.downweighted.size()}};
+        out["terms"] = terms;
+      }
+      if (!r.identification->warnings.empty()) out["warnings"] = r.identification->warnings;
     }
     validate(c, r.geometry.values(),
              fit_setup(*c.model, r.geometry.values(), select(samples, sets::kIdentification)),

@@ -52,11 +52,6 @@ json noise_json(const NoiseLevels& n);
 /// The base noise `n` with the factor `s` on what `which` names (all, legs or boards).
 NoiseLevels scaled(const NoiseLevels& n, double s, const std::string& which);
 
-/// The camera pose and board offset that best explain the board poses of `samples`
-/// with geometry `xi` fixed (every geometry is validated with its own best placement).
-Setup fit_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
-                const std::vector<const Sample*>& samples);
-
 /// One trial: the nominal and true geometries validated, then every method run and
 /// validated on `samples`. `detail` keeps per-pose figures.
 json run_trial(const Campaign& c, int index, int level, double scale,

@@ -21,7 +21,8 @@ namespace {
 
 const std::set<std::string>& experiment_fields() {
   static const std::set<std::string> f = {"methods",      "proposed",     "trials",
-                                          "noise_scales", "noise_scaled", "image_threads"};
+                                          "noise_scales", "noise_scaled", "image_threads",
+                                          "scale_sd"};
   return f;
 }
 
@@ -46,6 +47,12 @@ void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, c
   if (doc["trials"]) c.trials = as_int(doc["trials"], file, "trials", 0);
   if (doc["image_threads"])
     c.image_threads = as_int(doc["image_threads"], file, "image_threads", 0);
+  if (const YAML::Node n = doc["scale_sd"]) {
+    const std::string v = as_string(n, file, "scale_sd");
+    PMCAL_THROW_UNLESS(v == "true" || v == "false", InputError,
+                       "{}: field 'scale_sd' must be true or false, got '{}'", where(file, n), v);
+    c.scale_sd = v == "true";
+  }
   if (const YAML::Node n = doc["noise_scales"]) {
     PMCAL_THROW_UNLESS(n.IsSequence() && n.size() > 0, InputError,
                        "{}: field 'noise_scales' must be a non-empty list of factors",

@@ -47,6 +47,7 @@ json config_json(const ExperimentConfig& config, int images) {
   cfg["trials"] = config.trials;
   cfg["noise_scales"] = config.noise_scales;
   cfg["noise_scaled"] = config.noise_scaled;
+  cfg["scale_sd"] = config.scale_sd;
   cfg["seed"] = spec.seed;
   cfg["measurement"] = spec.images ? "images" : "direct";
   cfg["pose_counts"] = {{"base_rotation", spec.counts.base_rotation},

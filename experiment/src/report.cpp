@@ -3,6 +3,7 @@
 #include "package_report.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -96,13 +97,14 @@ json summarise(const json& r) {
       json m;
       std::vector<double> gap, gap_mean, line, pred, vf;
       std::vector<std::vector<double>> err(combos.size()), sd(combos.size());
-      int failed = 0;
+      int failed = 0, warned = 0;
       for (const json* t : trials) {
         const json& e = entry(*t, s);
         if (e.contains("error")) {
           ++failed;
           continue;
         }
+        warned += e.contains("warnings");
         if (std::isfinite(num(e, "gap_rms"))) gap.push_back(num(e, "gap_rms"));
         if (std::isfinite(num(e, "gap_mean"))) gap_mean.push_back(num(e, "gap_mean"));
         if (std::isfinite(num(e, "straightness"))) line.push_back(num(e, "straightness"));
@@ -114,6 +116,7 @@ json summarise(const json& r) {
         }
       }
       m["failed"] = failed;
+      m["warned"] = warned;  // trials with a variance-factor warning
       m["gap_rms"] = stats(gap);
       m["gap_mean"] = stats(gap_mean);
       m["straightness"] = stats(line);
@@ -266,6 +269,30 @@ std::string tables(const json& r) {
       for (const auto& c : combos) out += fmt::format(" {:>22.5f}", c["true"].get<double>());
       out += "\n\n";
     }
+  }
+  if (t0) {
+    // Variance factors far from 1, with the term responsible (identify.hpp).
+    std::string vf;
+    for (const std::string& s : sets) {
+      const json& e = entry(*t0, s);
+      if (!is_method(s) || !e.contains("variance_factor")) continue;
+      vf += fmt::format("  {:<12} {:.3f}", label(s), e["variance_factor"].get<double>());
+      if (e.contains("terms")) {
+        std::vector<std::string> terms;
+        for (auto& [name, g] : e["terms"].items())
+          terms.push_back(fmt::format("{} {:.3f}{}", name, g["variance_factor"].get<double>(),
+                                      g["weight"].get<double>() != 1.0
+                                          ? fmt::format(" (weight {:.3f})", g["weight"].get<double>())
+                                          : std::string()));
+        vf += fmt::format("  ({})", fmt::join(terms, ", "));
+      }
+      vf += "\n";
+      if (e.contains("warnings"))
+        for (const auto& w : e["warnings"]) vf += fmt::format("    warning: {}\n", w.get<std::string>());
+    }
+    if (!vf.empty())
+      out += fmt::format("Variance factors ({}; about 1 when the noise model fits; sd {}scaled by them)\n{}\n",
+                         which, r["config"].value("scale_sd", false) ? "" : "not ", vf);
   }
   const auto levels = r["summary"]["levels"];
   const auto mc = [&](const json& level, const std::string& s, const char* key) {

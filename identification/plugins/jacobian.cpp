@@ -33,6 +33,20 @@ std::vector<ResidualBlock> direction_blocks(const TermContext& c,
   return jacobian_blocks(c.model, measure_jacobians(c.model, c.xi, axes, samples));
 }
 
+/// Each measured rod is a row (its leg's line) on its own; nothing to use names why.
+std::vector<ResidualBlock> line_blocks(const TermContext& c, const std::vector<const Sample*>& samples) {
+  std::vector<ResidualBlock> blocks = line_jacobian_blocks(c.model, c.xi, c.unknowns, samples);
+  if (!blocks.empty() || samples.empty()) return blocks;
+  int rods = 0;
+  for (const Sample* s : samples) rods += static_cast<int>(s->rods.size());
+  throw InputError(fmt::format(
+      "the Jacobian method has nothing to use in the {} image(s) of the '{}' set: {}",
+      samples.size(), samples.front()->set,
+      rods == 0 ? std::string("no rod was measured")
+                : fmt::format("{} rods were measured, but the start geometry does not assemble "
+                              "at any of their images' joint values", rods)));
+}
+
 class JacobianTerm final : public ErrorTerm {
  public:
   std::string name() const override { return "jacobian"; }
@@ -48,7 +62,7 @@ class JacobianTerm final : public ErrorTerm {
                            "mechanism '{}' declares that the rows of its Jacobian are its legs' "
                            "lines (kLegJacobian = kRowsAreLegLines), but its J differs from them",
                            c.model.name());
-        return line_jacobian_blocks(c.model, c.xi, c.unknowns, samples);
+        return line_blocks(c, samples);
       case LegJacobian::kNone: break;
     }
     throw InputError(fmt::format(

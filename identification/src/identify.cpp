@@ -1,5 +1,9 @@
 #include "pmcal/identification/identify.hpp"
 
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
 #include <ceres/ceres.h>
 #include <Eigen/SVD>
 
@@ -55,6 +59,33 @@ ceres::LossFunction* make_loss(const IdentifyOptions& options) {
   throw InputError(fmt::format("unknown robust loss '{}' (expected huber or cauchy)", options.robust_loss));
 }
 
+ceres::LossFunction* make_group_loss(const IdentifyOptions& options) {
+  if (options.group_loss.empty()) return nullptr;
+  IdentifyOptions o;
+  o.robust_loss = options.group_loss;
+  o.robust_scale = options.group_loss_scale;
+  return make_loss(o);
+}
+
+/// `block` with its residuals and Jacobians multiplied by `w`.
+ResidualBlock weighted(ResidualBlock block, double w) {
+  if (w == 1.0) return block;
+  return [block = std::move(block), w](const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                       Eigen::MatrixXd* dr_dxi, Eigen::MatrixXd* dr_dnu) {
+    const Eigen::VectorXd r = block(xi, nu, dr_dxi, dr_dnu);
+    if (dr_dxi) *dr_dxi *= w;
+    if (dr_dnu && dr_dnu->size() > 0) *dr_dnu *= w;
+    return Eigen::VectorXd(w * r);
+  };
+}
+
+/// Upper or lower 1 % point of a chi-square of `dof` degrees of freedom (Wilson-Hilferty).
+double chi_square_point(double dof, double z) {
+  const double a = 2.0 / (9.0 * dof);
+  return dof * std::pow(std::max(0.0, 1.0 - a + z * std::sqrt(a)), 3);
+}
+constexpr double kZ99 = 2.3263;  // standard normal's 99 % point
+
 std::vector<std::string> free_names(const ParameterSet& geometry) {
   std::vector<std::string> names;
   for (std::size_t i : geometry.free_indices()) names.push_back(geometry.info()[i].name);
@@ -69,6 +100,9 @@ Eigen::MatrixXd select_columns(const Eigen::MatrixXd& A, const std::vector<std::
 }
 
 }  // namespace
+
+bool chi_square_high(double chi2, double dof) { return dof > 0 && chi2 > chi_square_point(dof, kZ99); }
+bool chi_square_low(double chi2, double dof) { return dof > 0 && chi2 < chi_square_point(dof, -kZ99); }
 
 Eigen::MatrixXd Identification::correlation() const {
   const Eigen::VectorXd sd = standard_deviations();
@@ -112,10 +146,22 @@ IdentifiabilityReport analyse_blocks(const std::vector<ResidualBlock>& blocks,
   return analyse_identifiability(A, free_names(geometry), poses, nuisance.values.size() ? &A_nu : nullptr);
 }
 
-Identification identify(const ParameterSet& start, const std::vector<ResidualBlock>& blocks,
+Identification identify(const ParameterSet& start, const std::vector<ResidualBlock>& given,
                         int poses, const IdentifyOptions& options, const Nuisance& nuisance,
-                        const std::vector<ResidualBlock>* analysis) {
-  PMCAL_THROW_UNLESS(!blocks.empty(), InputError, "nothing to identify from: no observations");
+                        const std::vector<ResidualBlock>* analysis,
+                        const std::vector<BlockGroup>* groups) {
+  PMCAL_THROW_UNLESS(!given.empty(), InputError, "nothing to identify from: no observations");
+  // Each group's weight on its blocks, and which blocks take the group loss.
+  std::vector<ResidualBlock> blocks = given;
+  std::vector<bool> robust(blocks.size(), false);
+  if (groups)
+    for (const BlockGroup& g : *groups) {
+      assert(g.first + g.count <= blocks.size());
+      for (std::size_t b = g.first; b < g.first + g.count; ++b) {
+        blocks[b] = weighted(blocks[b], g.weight);
+        robust[b] = g.robust;
+      }
+    }
   const std::vector<std::size_t> free = start.free_indices();
   PMCAL_THROW_UNLESS(!free.empty(), InputError, "every parameter of '{}' is fixed", start.mechanism());
   const int p = static_cast<int>(start.size());
@@ -138,13 +184,17 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
   Eigen::VectorXd xi = start.values();
   Eigen::VectorXd nu = nuisance.values;
   ceres::Problem problem;
-  for (const ResidualBlock& block : blocks) {
-    const int size = static_cast<int>(block(xi, nu, nullptr, nullptr).size());
-    auto* cost = new BlockCost(block, size, p, nu_size);
+  std::vector<int> sizes;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const int size = static_cast<int>(blocks[b](xi, nu, nullptr, nullptr).size());
+    auto* cost = new BlockCost(blocks[b], size, p, nu_size);
+    ceres::LossFunction* loss =
+        robust[b] && options.robust_loss.empty() ? make_group_loss(options) : make_loss(options);
     if (nu_size > 0)
-      problem.AddResidualBlock(cost, make_loss(options), xi.data(), nu.data());
+      problem.AddResidualBlock(cost, loss, xi.data(), nu.data());
     else
-      problem.AddResidualBlock(cost, make_loss(options), xi.data());
+      problem.AddResidualBlock(cost, loss, xi.data());
+    sizes.push_back(size);
     out.residuals += size;
   }
   // Hold what the data cannot determine at its start value.
@@ -205,7 +255,7 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
   const Eigen::MatrixXd A_est_nu = select_columns(A_nu_final, out.estimated_nuisance);
   Eigen::MatrixXd A(A_free.rows(), A_est_xi.cols() + A_est_nu.cols());
   A << A_est_xi, A_est_nu;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd s = svd.singularValues();
   PMCAL_THROW_UNLESS(s.minCoeff() > 1e-12 * s.maxCoeff(), NumericalError,
                      "the identified parameters of '{}' are not identifiable at the solution",
@@ -228,11 +278,57 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
     out.combinations.push_back(ic);
   }
 
-  if (!options.robust_loss.empty())
-    for (std::size_t b = 0; b < blocks.size(); ++b)
-      // Both losses weigh a block below one once its squared norm exceeds scale^2.
-      if (blocks[b](xi, nu, nullptr, nullptr).squaredNorm() > options.robust_scale * options.robust_scale)
-        out.downweighted.push_back(static_cast<int>(b));
+  // Both losses weigh a block below one once its squared norm exceeds scale^2.
+  std::vector<double> chi2(blocks.size());
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    chi2[b] = blocks[b](xi, nu, nullptr, nullptr).squaredNorm();
+    const bool by_all = !options.robust_loss.empty();
+    const bool by_group = robust[b] && !options.group_loss.empty() && !by_all;
+    const double scale = by_all ? options.robust_scale : options.group_loss_scale;
+    if ((by_all || by_group) && chi2[b] > scale * scale) out.downweighted.push_back(static_cast<int>(b));
+  }
+  if (groups) {
+    // Redundancy numbers: 1 - diag(A (A^T A)^-1 A^T), the rows' shares of the dof.
+    const Eigen::VectorXd hat = svd.matrixU().rowwise().squaredNorm();
+    std::vector<Eigen::Index> row_of(blocks.size() + 1, 0);
+    for (std::size_t b = 0; b < blocks.size(); ++b) row_of[b + 1] = row_of[b] + sizes[b];
+    for (const BlockGroup& g : *groups) {
+      GroupFit f{g.name, static_cast<int>(g.count), 0, 0, 0, 0, g.weight, {}};
+      for (std::size_t b = g.first; b < g.first + g.count; ++b) {
+        f.residuals += sizes[b];
+        f.chi2 += chi2[b] / (g.weight * g.weight);
+        for (Eigen::Index i = row_of[b]; i < row_of[b + 1]; ++i) f.redundancy += 1 - hat[i];
+        if (std::find(out.downweighted.begin(), out.downweighted.end(), static_cast<int>(b)) !=
+            out.downweighted.end())
+          f.downweighted.push_back(b - g.first < g.labels.size() ? g.labels[b - g.first]
+                                                                : fmt::format("block {}", b - g.first));
+      }
+      f.variance_factor = f.redundancy > 0 ? f.chi2 / f.redundancy : 0.0;
+      out.groups.push_back(std::move(f));
+    }
+  }
+  const auto far = [](double vf) { return vf > 0 && (vf < 0.5 || vf > 2.0); };
+  if (far(out.variance_factor)) {
+    std::string who;
+    for (const GroupFit& g : out.groups)
+      if (far(g.variance_factor)) who += fmt::format("{}'{}' {:.3g}", who.empty() ? "" : ", ", g.name, g.variance_factor);
+    out.warnings.push_back(fmt::format(
+        "variance factor {:.3g} is far from 1 (outside [0.5, 2]): the noise model does not fit the "
+        "data{}; the standard deviations are {}",
+        out.variance_factor, who.empty() ? "" : fmt::format(" (by term: {})", who),
+        options.scale_sd ? "scaled by its square root" : "not scaled (ask for it: --scale-sd)"));
+  } else {
+    for (const GroupFit& g : out.groups)
+      if (out.groups.size() > 1 && far(g.variance_factor))
+        out.warnings.push_back(fmt::format(
+            "the '{}' term's variance factor is {:.3g} (outside [0.5, 2]) in a total of {:.3g}",
+            g.name, g.variance_factor, out.variance_factor));
+  }
+  if (options.scale_sd && out.variance_factor > 0) {
+    out.covariance *= out.variance_factor;
+    for (IdentifiedCombination& c : out.combinations) c.sd *= std::sqrt(out.variance_factor);
+    out.sd_scaled = true;
+  }
   return out;
 }
 

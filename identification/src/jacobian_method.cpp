@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include <fmt/ranges.h>
+
 #include <ceres/jet.h>
 #include <ceres/rotation.h>
 #include <Eigen/Cholesky>
@@ -106,6 +108,12 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
   const int n = model.num_actuators();
   const PoseBox box = model.workspace_box();
   const std::vector<Rod> rods = model.legs(xi_nominal, (box.lower + box.upper) / 2);
+  // A leg seen in no rod of an image gets a stand-in direction (its nominal one at the
+  // workspace centre); only the entries of J that do not depend on it are kept, so each
+  // measured leg's rows count on their own (I4, eq. 4: row i is leg i's).
+  std::vector<Eigen::Vector3d> stand_in(n, Eigen::Vector3d::UnitX());
+  for (const Rod& rod : rods) stand_in[rod.leg] = (rod.B - rod.A).normalized();
+  std::vector<int> unseen(n, 0);  // images in which each leg was not measured
   std::vector<MeasuredJacobian> out;
   for (const Sample* s : samples) {
     // The rods of each leg, in the base frame, combined by their direction covariances
@@ -120,12 +128,16 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
       of_leg[leg].push_back(&r);
       sum[leg] += axes.R_CB.transpose() * r.u_C;
     }
-    bool complete = true;
-    for (int i = 0; i < n; ++i) complete = complete && !of_leg[i].empty();
-    if (!complete) continue;  // a leg was not seen: no Jacobian from this image
     std::vector<Eigen::Vector3d> u(n);
     Eigen::MatrixXd cov_u = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+    std::vector<bool> seen(n, false);
     for (int i = 0; i < n; ++i) {
+      seen[i] = !of_leg[i].empty();
+      if (!seen[i]) {
+        ++unseen[i];
+        u[i] = stand_in[i];
+        continue;
+      }
       // In the plane across the mean direction: information-weighted mean of the rods.
       const Eigen::Vector3d mean = sum[i].normalized();
       const Eigen::Vector3d e1 = mean.unitOrthogonal(), e2 = mean.cross(e1);
@@ -147,6 +159,7 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
       u[i] = (mean + E.transpose() * (cov_leg * weighted)).normalized();
       cov_u.block<3, 3>(3 * i, 3 * i) = E.transpose() * cov_leg * E;
     }
+    if (std::none_of(seen.begin(), seen.end(), [](bool b) { return b; })) continue;
     Eigen::MatrixXd dJ_du;
     const Eigen::MatrixXd J = model.jacobian_from_directions(xi_nominal, u, &dJ_du);
     MeasuredJacobian m;
@@ -157,9 +170,16 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
       m.xi_nominal = xi_nominal;
     }
     const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Jr = J;
-    // The entries the directions determine: finite, and not constants of the mechanism.
-    for (int k = 0; k < dJ_du.rows(); ++k)
-      if (std::isfinite(Jr.data()[k]) && dJ_du.row(k).cwiseAbs().maxCoeff() > 0) m.entries.push_back(k);
+    // The entries the measured directions determine: finite, not constants of the
+    // mechanism, and free of any unmeasured leg's stand-in.
+    for (int k = 0; k < dJ_du.rows(); ++k) {
+      if (!std::isfinite(Jr.data()[k]) || dJ_du.row(k).cwiseAbs().maxCoeff() == 0) continue;
+      bool measured = true;
+      for (int i = 0; i < n; ++i)
+        measured = measured && (seen[i] || dJ_du.block(k, 3 * i, 1, 3).cwiseAbs().maxCoeff() == 0);
+      if (measured) m.entries.push_back(k);
+    }
+    if (m.entries.empty()) continue;  // every entry needs a leg this image did not measure
     m.J_image.resize(static_cast<Eigen::Index>(m.entries.size()));
     Eigen::MatrixXd G(m.entries.size(), dJ_du.cols());
     for (std::size_t e = 0; e < m.entries.size(); ++e) {
@@ -172,6 +192,15 @@ std::vector<MeasuredJacobian> measure_jacobians(const MechanismModel& model,
                        "image '{}': the covariance of the measured Jacobian is singular", s->image);
     m.W = llt.matrixL().solve(Eigen::MatrixXd::Identity(cov.rows(), cov.cols()));
     out.push_back(std::move(m));
+  }
+  if (out.empty() && !samples.empty()) {
+    std::vector<std::string> missing;
+    for (int i = 0; i < n; ++i)
+      if (unseen[i] > 0) missing.push_back(fmt::format("leg {} in {}", i + 1, unseen[i]));
+    throw InputError(fmt::format(
+        "the Jacobian method has nothing to use in the {} image(s) of the '{}' set: no entry of "
+        "J comes from the legs each image measured (legs not measured: {})",
+        samples.size(), samples.front()->set, fmt::join(missing, ", ")));
   }
   return out;
 }

@@ -33,6 +33,9 @@ struct ExperimentConfig {
   std::string noise_scaled = "all";          ///< what the factors scale: all, legs or boards
   bool noise_matched = true;  ///< images: base noise = what the observers achieved in trial 0
   int image_threads = 0;      ///< observers' and renderer's threads (0: the campaign's)
+  /// Scale each method's standard deviations by sqrt(its variance factor) (field
+  /// `scale_sd`, default false: the covariance of the stated noise model).
+  bool scale_sd = false;
 };
 
 /// The default experiment: the installed share/pmcal/experiments/default.yaml (a copy of

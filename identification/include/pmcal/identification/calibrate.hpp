@@ -33,8 +33,18 @@ struct CalibrationReport : CalibrationValidation {
   int poses = 0;                 ///< identification poses used
 };
 
-/// Validates geometry `xi` against the nominal `xi0` on `samples` (section IV.D),
-/// seen through `setup`. Empty when the validation set has fewer than 2 board poses.
+/// The camera pose and board offset that best explain the board poses of `samples`
+/// with geometry `xi` fixed: Levenberg-Marquardt on X_CT = X_CB X_BE(DKM(q)) X_ET, each
+/// pose whitened by its standard deviations, from initial_setup(). Every geometry is
+/// validated with its own best placement, so that the gaps compare geometries only.
+Setup fit_setup(const MechanismModel& model, const Eigen::VectorXd& xi,
+                const std::vector<const Sample*>& samples);
+
+/// Validates geometry `xi` against the nominal `xi0` on `samples` (section IV.D). The
+/// identified geometry is seen through `setup`; the nominal ("before calibration")
+/// through its own fit_setup() on the identification set's board poses when it has 3
+/// or more, so that it does not depend on the method. Empty when the validation set
+/// has fewer than 2 board poses.
 CalibrationValidation validate_calibration(const MechanismModel& model, const Eigen::VectorXd& xi0,
                                            const Eigen::VectorXd& xi, const Setup& setup,
                                            const std::vector<Sample>& samples);

@@ -116,6 +116,29 @@ TEST_CASE("pmcal calibrate writes the result and the calibrated geometry", "[cal
   fs::remove_all(dir);
 }
 
+TEST_CASE("pmcal calibrate warns of a variance factor far from 1 and scales the sd on request",
+          "[calibrate][cli]") {
+  // Board poses 3 times noisier than their stated sd: the IKM's variance factor near 9.
+  std::vector<Sample> samples = session(14);
+  std::mt19937_64 rng(14);
+  for (Sample& s : samples) {
+    const Eigen::Matrix<double, 6, 1> sigma = s.board->sigma;
+    add_noise(s, NoiseLevels{2 * kNoise.board_position, 2 * kNoise.board_angle, 0, 0}, rng);
+    s.board->sigma = sigma;
+  }
+  const fs::path dir = write_session("variance", samples);
+  const fs::path a = dir / "a.yaml", b = dir / "b.yaml";
+  const testing::Run plain = testing::run_pmcal_in(dir, fmt::format("calibrate '{}' --method ikm -o '{}'", dir.string(), a.string()));
+  REQUIRE(plain.exit_code == 0);
+  CHECK_THAT(plain.out, Catch::Contains("warning: variance factor") && Catch::Contains("'ikm'") &&
+                            Catch::Contains("not scaled (ask for it: --scale-sd)"));
+  CHECK_THAT(read_text_file(a), Catch::Contains("sd_scaled_by_variance_factor: false") &&
+                                    Catch::Contains("warnings:\n  - \"variance factor"));
+  REQUIRE(run(fmt::format("calibrate '{}' --method ikm --scale-sd -o '{}'", dir.string(), b.string())) == 0);
+  CHECK_THAT(read_text_file(b), Catch::Contains("sd_scaled_by_variance_factor: true"));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("pmcal calibrate refuses a pose set that loses a combination, and writes nothing", "[calibrate][cli]") {
   std::vector<Sample> samples = session(13);
   const Sample* first = nullptr;

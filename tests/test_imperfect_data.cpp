@@ -126,7 +126,7 @@ TEST_CASE("The validation's \"before\" figure is the nominal's own, the same for
   CHECK(ikm.gaps_nominal.stats.rms == Approx(direct.stats.rms).epsilon(1e-12));
 }
 
-TEST_CASE("Board poses within noise of a stroke end calibrate; joint values beyond it are refused",
+TEST_CASE("Board poses within noise of a stroke end calibrate, joint values beyond it are refused",
           "[imperfect][strokes]") {
   std::vector<Sample> samples = session(35);
   // Strokes that end at the identification set's extreme joint values: those poses sit
@@ -224,7 +224,7 @@ TEST_CASE("A per-rod loss on the legs of a mixture names the rods it down-weight
   CHECK(r.identification.groups.at(0).downweighted.empty());  // the loss is on the legs only
 }
 
-TEST_CASE("A variance factor far from 1 is a warning naming the term; the sd scale on request",
+TEST_CASE("A variance factor far from 1 is a warning naming the term, the sd scaled on request",
           "[imperfect][variance]") {
   // Board noise 3 times what the observations state: the IKM's variance factor near 9.
   const std::vector<Sample> samples = session(38, kNoise, 3.0);

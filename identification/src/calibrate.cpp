@@ -139,7 +139,11 @@ Identification identify_terms(const MechanismModel& model, const ParameterSet& n
           if (term->uses_boards()) board_terms.push_back(term);
         IdentifyOptions alone = options;
         alone.consistency = false;
-        boards_alone = identify_terms(model, nominal, samples, board_terms, alone).variance_factor;
+        try {
+          boards_alone = identify_terms(model, nominal, samples, board_terms, alone).variance_factor;
+        } catch (const Error&) {
+          break;  // the boards alone give no reference: no test
+        }
       }
       std::vector<double> next = consistency_weights(terms, id, boards_alone, weights);
       if (next.empty()) break;

@@ -79,6 +79,21 @@ ResidualBlock weighted(ResidualBlock block, double w) {
   };
 }
 
+/// `blocks` with each group's weight, and in `robust` which take the group loss.
+std::vector<ResidualBlock> with_groups(std::vector<ResidualBlock> blocks,
+                                       const std::vector<BlockGroup>* groups, std::vector<bool>& robust) {
+  robust.assign(blocks.size(), false);
+  if (!groups) return blocks;
+  for (const BlockGroup& g : *groups) {
+    assert(g.first + g.count <= blocks.size());
+    for (std::size_t b = g.first; b < g.first + g.count; ++b) {
+      blocks[b] = weighted(blocks[b], g.weight);
+      robust[b] = g.robust;
+    }
+  }
+  return blocks;
+}
+
 /// Upper or lower 1 % point of a chi-square of `dof` degrees of freedom (Wilson-Hilferty).
 double chi_square_point(double dof, double z) {
   const double a = 2.0 / (9.0 * dof);
@@ -96,6 +111,55 @@ Eigen::MatrixXd select_columns(const Eigen::MatrixXd& A, const std::vector<std::
   Eigen::MatrixXd out(A.rows(), static_cast<Eigen::Index>(columns.size()));
   for (std::size_t i = 0; i < columns.size(); ++i)
     out.col(static_cast<Eigen::Index>(i)) = A.col(static_cast<Eigen::Index>(columns[i]));
+  return out;
+}
+
+/// Per-group figures at the solution: chi-square of the unweighted residuals, and the
+/// dof share from the rows' redundancy numbers 1 - diag(A (A^T A)^-1 A^T) = 1 - |U_i|^2.
+std::vector<GroupFit> group_fits(const std::vector<BlockGroup>& groups, const std::vector<double>& chi2,
+                                 const std::vector<int>& sizes, const Eigen::MatrixXd& U,
+                                 const std::vector<int>& downweighted) {
+  const Eigen::VectorXd hat = U.rowwise().squaredNorm();
+  std::vector<Eigen::Index> row_of(sizes.size() + 1, 0);
+  for (std::size_t b = 0; b < sizes.size(); ++b) row_of[b + 1] = row_of[b] + sizes[b];
+  std::vector<GroupFit> out;
+  for (const BlockGroup& g : groups) {
+    GroupFit f{g.name, static_cast<int>(g.count), 0, 0, 0, 0, g.weight, {}};
+    for (std::size_t b = g.first; b < g.first + g.count; ++b) {
+      f.residuals += sizes[b];
+      f.chi2 += chi2[b] / (g.weight * g.weight);
+      for (Eigen::Index i = row_of[b]; i < row_of[b + 1]; ++i) f.redundancy += 1 - hat[i];
+      if (std::find(downweighted.begin(), downweighted.end(), static_cast<int>(b)) != downweighted.end())
+        f.downweighted.push_back(b - g.first < g.labels.size() ? g.labels[b - g.first]
+                                                              : fmt::format("block {}", b - g.first));
+    }
+    f.variance_factor = f.redundancy > 0 ? f.chi2 / f.redundancy : 0.0;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+/// A variance factor outside [0.5, 2], naming the groups outside it; in a mixture, also
+/// one group's alone.
+std::vector<std::string> variance_warnings(const Identification& id, bool scaled) {
+  const auto far = [](double vf) { return vf > 0 && (vf < 0.5 || vf > 2.0); };
+  std::vector<std::string> out;
+  if (far(id.variance_factor)) {
+    std::string who;
+    for (const GroupFit& g : id.groups)
+      if (far(g.variance_factor))
+        who += fmt::format("{}'{}' {:.3g}", who.empty() ? "" : ", ", g.name, g.variance_factor);
+    out.push_back(fmt::format(
+        "variance factor {:.3g} is far from 1 (outside [0.5, 2]): the noise model does not fit the "
+        "data{}; the standard deviations are {}",
+        id.variance_factor, who.empty() ? "" : fmt::format(" (by term: {})", who),
+        scaled ? "scaled by its square root" : "not scaled (ask for it: --scale-sd)"));
+  } else if (id.groups.size() > 1) {
+    for (const GroupFit& g : id.groups)
+      if (far(g.variance_factor))
+        out.push_back(fmt::format("the '{}' term's variance factor is {:.3g} (outside [0.5, 2]) in a total of {:.3g}",
+                                  g.name, g.variance_factor, id.variance_factor));
+  }
   return out;
 }
 
@@ -151,17 +215,8 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
                         const std::vector<ResidualBlock>* analysis,
                         const std::vector<BlockGroup>* groups) {
   PMCAL_THROW_UNLESS(!given.empty(), InputError, "nothing to identify from: no observations");
-  // Each group's weight on its blocks, and which blocks take the group loss.
-  std::vector<ResidualBlock> blocks = given;
-  std::vector<bool> robust(blocks.size(), false);
-  if (groups)
-    for (const BlockGroup& g : *groups) {
-      assert(g.first + g.count <= blocks.size());
-      for (std::size_t b = g.first; b < g.first + g.count; ++b) {
-        blocks[b] = weighted(blocks[b], g.weight);
-        robust[b] = g.robust;
-      }
-    }
+  std::vector<bool> robust;
+  const std::vector<ResidualBlock> blocks = with_groups(given, groups, robust);
   const std::vector<std::size_t> free = start.free_indices();
   PMCAL_THROW_UNLESS(!free.empty(), InputError, "every parameter of '{}' is fixed", start.mechanism());
   const int p = static_cast<int>(start.size());
@@ -287,43 +342,8 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
     const double scale = by_all ? options.robust_scale : options.group_loss_scale;
     if ((by_all || by_group) && chi2[b] > scale * scale) out.downweighted.push_back(static_cast<int>(b));
   }
-  if (groups) {
-    // Redundancy numbers: 1 - diag(A (A^T A)^-1 A^T), the rows' shares of the dof.
-    const Eigen::VectorXd hat = svd.matrixU().rowwise().squaredNorm();
-    std::vector<Eigen::Index> row_of(blocks.size() + 1, 0);
-    for (std::size_t b = 0; b < blocks.size(); ++b) row_of[b + 1] = row_of[b] + sizes[b];
-    for (const BlockGroup& g : *groups) {
-      GroupFit f{g.name, static_cast<int>(g.count), 0, 0, 0, 0, g.weight, {}};
-      for (std::size_t b = g.first; b < g.first + g.count; ++b) {
-        f.residuals += sizes[b];
-        f.chi2 += chi2[b] / (g.weight * g.weight);
-        for (Eigen::Index i = row_of[b]; i < row_of[b + 1]; ++i) f.redundancy += 1 - hat[i];
-        if (std::find(out.downweighted.begin(), out.downweighted.end(), static_cast<int>(b)) !=
-            out.downweighted.end())
-          f.downweighted.push_back(b - g.first < g.labels.size() ? g.labels[b - g.first]
-                                                                : fmt::format("block {}", b - g.first));
-      }
-      f.variance_factor = f.redundancy > 0 ? f.chi2 / f.redundancy : 0.0;
-      out.groups.push_back(std::move(f));
-    }
-  }
-  const auto far = [](double vf) { return vf > 0 && (vf < 0.5 || vf > 2.0); };
-  if (far(out.variance_factor)) {
-    std::string who;
-    for (const GroupFit& g : out.groups)
-      if (far(g.variance_factor)) who += fmt::format("{}'{}' {:.3g}", who.empty() ? "" : ", ", g.name, g.variance_factor);
-    out.warnings.push_back(fmt::format(
-        "variance factor {:.3g} is far from 1 (outside [0.5, 2]): the noise model does not fit the "
-        "data{}; the standard deviations are {}",
-        out.variance_factor, who.empty() ? "" : fmt::format(" (by term: {})", who),
-        options.scale_sd ? "scaled by its square root" : "not scaled (ask for it: --scale-sd)"));
-  } else {
-    for (const GroupFit& g : out.groups)
-      if (out.groups.size() > 1 && far(g.variance_factor))
-        out.warnings.push_back(fmt::format(
-            "the '{}' term's variance factor is {:.3g} (outside [0.5, 2]) in a total of {:.3g}",
-            g.name, g.variance_factor, out.variance_factor));
-  }
+  if (groups) out.groups = group_fits(*groups, chi2, sizes, svd.matrixU(), out.downweighted);
+  out.warnings = variance_warnings(out, options.scale_sd);
   if (options.scale_sd && out.variance_factor > 0) {
     out.covariance *= out.variance_factor;
     for (IdentifiedCombination& c : out.combinations) c.sd *= std::sqrt(out.variance_factor);

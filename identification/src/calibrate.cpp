@@ -40,8 +40,9 @@ std::vector<ResidualBlock> blocks_for(const std::vector<std::shared_ptr<const Er
                  weights ? (*weights)[t] : 1.0, {}};
     append(blocks, term->blocks(context, samples));
     g.count = blocks.size() - g.first;
-    if (term->name() == "legs" && groups) {
-      // leg_blocks' order: each sample's rods (frame_terms.hpp).
+    if (groups && g.robust) {
+      // A leg term with one block per measured rod, in sample order (leg_blocks,
+      // line_jacobian_blocks): its blocks are named by image and rod.
       for (const Sample* s : samples)
         for (const RodObservation& r : s->rods) g.labels.push_back(fmt::format("image '{}' rod {}", s->image, r.rod));
       if (g.labels.size() != g.count) g.labels.clear();

@@ -34,6 +34,9 @@ struct ExperimentConfig {
   std::string noise_scaled = "all";          ///< what the factors scale: all, legs or boards
   bool noise_matched = true;  ///< images: base noise = what the observers achieved in trial 0
   int image_threads = 0;      ///< observers' and renderer's threads (0: the campaign's)
+  /// Scale each method's standard deviations by sqrt(its variance factor) (field
+  /// `scale_sd`, default false: the covariance of the stated noise model).
+  bool scale_sd = false;
   /// From the report.yaml of the mechanism's package, read when the configuration is
   /// (by the same loader): the combinations compared (empty: the identifiable ones) and
   /// published figures printed beside Tables II and III ("table_ii", "table_iii").

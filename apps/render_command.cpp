@@ -10,6 +10,7 @@
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/vision/povray.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
 
@@ -23,6 +24,9 @@ struct RenderCommandOptions {
   fs::path scene;
   fs::path out;
   bool overlay_truth = false;
+  std::string engine = "pmcal";  ///< or "povray"
+  PovrayOptions povray;
+  bool keep_pov = false;
 };
 
 void write_png(const fs::path& file, const cv::Mat& image) {
@@ -113,7 +117,21 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
     }
   }
 
+  const bool povray = opt.engine == "povray";
+  if (povray) {
+    PMCAL_THROW_UNLESS(!find_povray(opt.povray).empty(), InputError,
+                       "render --engine povray: povray not found (install the Debian package "
+                       "`povray`, or name the program in PMCAL_POVRAY)");
+    PMCAL_THROW_UNLESS(file.camera.distortion.size() == 0 || file.camera.distortion.isZero(0.0),
+                       InputError,
+                       "{}: render --engine povray: the camera has lens distortion, which "
+                       "POV-Ray's pinhole camera cannot render (use --engine pmcal)",
+                       opt.scene.string());
+  }
+
   fs::create_directories(opt.out);
+  // POV-Ray's scene files and textures: kept in DIR/povray with --keep-pov, else removed.
+  const fs::path pov_dir = opt.out / (opt.keep_pov ? "povray" : ".povray-work");
   Scene scene;
   scene.model = model.get();
   scene.xi = xi;
@@ -132,7 +150,9 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
                 "mx", "my", "mz", "visible_fraction"});
   for (std::size_t k = 0; k < joints.size(); ++k) {
     scene.q = joints[k];
-    const Rendering r = render(scene, file.render);
+    const Rendering r = povray ? render_povray(scene, file.render, opt.povray, pov_dir,
+                                               fmt::format("{}", k))
+                               : render(scene, file.render);
     const std::string image = fmt::format("{}.png", k);
     write_png(opt.out / image, r.image);
     if (opt.overlay_truth)
@@ -142,6 +162,7 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
     joints_csv += csv_line(row);
     truth += truth_rows(image, r);
   }
+  if (povray && !opt.keep_pov) fs::remove_all(pov_dir);
   write_file_atomically(opt.out / "joints.csv", joints_csv);
   write_file_atomically(opt.out / "truth.csv", truth);
   std::cout << fmt::format("rendered {} image(s) to {}\n", joints.size(), opt.out.string());
@@ -161,6 +182,16 @@ Action add_render_command(CLI::App& app, const Globals& globals) {
       ->required();
   cmd->add_flag("--overlay-truth", opt->overlay_truth,
                 "Also write <k>_truth.png with the true limb lines and board corners drawn");
+  cmd->add_option("--engine", opt->engine,
+                  "Renderer: pmcal (its own, default) or povray (POV-Ray 3.7, docs/rendering.md)")
+      ->check(CLI::IsMember({"pmcal", "povray"}));
+  cmd->add_option("--focal-blur", opt->povray.aperture,
+                  "povray: lens aperture in m for focal blur (focus on the board); 0: none")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--povray-threads", opt->povray.threads, "povray: render threads per image")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--keep-pov", opt->keep_pov,
+                "povray: keep the scene files (DIR/povray/<k>.pov and textures)");
   return [&globals, opt]() { return run(globals, *opt); };
 }
 

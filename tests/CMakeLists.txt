@@ -92,3 +92,6 @@ pmcal_add_test(test_methods SOURCES test_methods.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs
   pmcal_method_legs4)
+# The POV-Ray renderer path: its cases SKIP when povray is not installed.
+pmcal_add_test(test_povray SOURCES test_povray.cpp LIBS pmcal::vision pmcal::kernel_i4)
+add_dependencies(test_povray pmcal pmcal_mechanism_i4)

@@ -6,6 +6,7 @@ add_library(pmcal_vision SHARED
   src/board_spec.cpp
   src/board_detect.cpp
   src/renderer.cpp
+  src/povray.cpp
   src/scene_file.cpp
   src/observer.cpp
   src/observe.cpp)

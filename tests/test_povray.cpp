@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "builtin_kernels.hpp"
 #include "cli_helpers.hpp"
+#include "i4_kernel.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/vision/board.hpp"
 #include "pmcal/vision/povray.hpp"
@@ -109,50 +109,99 @@ TEST_CASE("povray: board corners found by pmcal's detector lie on the true corne
   fs::remove_all(dir);
 }
 
+namespace {
+
+/// Where the grey level, walking from c along n, first crosses halfway between its value
+/// at c (on the axis) and at `reach` px (the floor beside the rod), to 0.01 px; and the
+/// step between the two.
+std::pair<double, double> edge_along(const cv::Mat& image, const Eigen::Vector2d& c,
+                                     const Eigen::Vector2d& n, double reach) {
+  const double inside = sample(image, c), outside = sample(image, c + reach * n);
+  const double level = (inside + outside) / 2;
+  for (double t = 0.01; t < reach; t += 0.01) {
+    const double a = sample(image, c + (t - 0.01) * n) - level,
+                 b = sample(image, c + t * n) - level;
+    if ((a > 0) != (b > 0)) return {t - 0.01 + 0.01 * a / (a - b), std::abs(inside - outside)};
+  }
+  return {NAN, std::abs(inside - outside)};
+}
+
+struct LimbErrors {
+  std::vector<double> edge;     ///< found edge minus true limb, px, + outward
+  std::vector<double> midline;  ///< midpoint of the two edges minus the limbs' midpoint, px
+};
+
+/// At cross-sections of every rod clear of the others, the rod's two edges against its
+/// true limb lines h1, h2 (eq. 6) as pixel lines.
+LimbErrors limb_errors(const CameraModel& camera, const Rendering& r) {
+  const Eigen::Matrix3d K_inv_T = camera.K.inverse().transpose();
+  LimbErrors out;
+  for (const RodTruth& rod : r.rods)
+    for (const double s : {0.15, 0.25, 0.35, 0.45}) {  // the board hides the platform ends
+      const Eigen::Vector2d c = *camera.project(rod.A_C + s * (rod.B_C - rod.A_C));
+      bool clear = true;
+      for (const RodTruth& other : r.rods)
+        clear = clear && (other.rod == rod.rod || distance_to_axis(camera, other, c) > 14.0);
+      if (!clear) continue;
+      // Both limbs along one normal n (they are nearly parallel): signed positions along n.
+      Eigen::Vector3d l1 = K_inv_T * rod.h1_C, l2 = K_inv_T * rod.h2_C;
+      l1 /= l1.head<2>().norm();
+      l2 /= l2.head<2>().norm();
+      const Eigen::Vector2d n = l1.head<2>();
+      const double p1 = -l1.dot(c.homogeneous());  // along n from c, to limb 1
+      const double p2 = -l2.dot(c.homogeneous()) * (l2.head<2>().dot(n) > 0 ? 1.0 : -1.0);
+      const double lo = std::min(p1, p2), hi = std::max(p1, p2);
+      const auto [e_hi, step_hi] = edge_along(r.image, c, n, hi + 3.0);
+      const auto [e_lo, step_lo] = edge_along(r.image, c, -n, -lo + 3.0);
+      INFO("rod " << rod.rod << " at " << s << ": edges at " << -e_lo << ", " << e_hi
+                  << " px along n, limbs at " << lo << ", " << hi << "; steps " << step_lo << ", "
+                  << step_hi);
+      REQUIRE(std::isfinite(e_hi + e_lo));
+      CHECK(std::min(step_lo, step_hi) > 10.0);
+      out.edge.push_back(e_hi - hi);
+      out.edge.push_back(e_lo + lo);
+      out.midline.push_back((e_hi - e_lo) / 2 - (hi + lo) / 2);
+    }
+  return out;
+}
+
+std::string summary(const std::vector<double>& v, double* worst, double* mean) {
+  double sum = 0.0;
+  *worst = *mean = 0.0;
+  for (const double e : v) sum += e * e, *worst = std::max(*worst, std::abs(e)), *mean += e;
+  *mean /= v.size();
+  return fmt::format("RMS {:.3f} px, mean {:.3f} px, worst {:.3f} px over {}",
+                     std::sqrt(sum / v.size()), *mean, *worst, v.size());
+}
+
+}  // namespace
+
 TEST_CASE("povray: rod edges lie on the true limb lines (eq. 6)") {
   SKIP_WITHOUT_POVRAY();
   const Scene scene = i4_scene(kOffCentre);
   const fs::path dir = testing::scratch_dir("povray_rods");
-  PovrayOptions options;
-  options.clutter = false;  // a plain floor behind the rods: their edges are against it
-  const Rendering r = render_povray(scene, RenderOptions{}, options, dir, "rods");
-  const Eigen::Matrix3d K_inv_T = scene.camera.K.inverse().transpose();
-  std::vector<double> errors;
-  for (const RodTruth& rod : r.rods) {
-    for (const double s : {0.15, 0.25, 0.35, 0.45}) {  // the board hides the platform ends
-      const Eigen::Vector2d c = *scene.camera.project(rod.A_C + s * (rod.B_C - rod.A_C));
-      bool clear = true;  // no other rod near this cross-section
-      for (const RodTruth& other : r.rods)
-        clear = clear && (other.rod == rod.rod || distance_to_axis(scene.camera, other, c) > 14.0);
-      if (!clear) continue;
-      for (const Eigen::Vector3d& h : {rod.h1_C, rod.h2_C}) {
-        Eigen::Vector3d l = K_inv_T * h;  // the limb as a pixel line, l . (u, v, 1) = 0
-        l /= l.head<2>().norm();
-        const double d_axis = l.dot(c.homogeneous());
-        const Eigen::Vector2d n = d_axis > 0 ? Eigen::Vector2d(-l.head<2>()) : l.head<2>();
-        // The edge: the steepest grey-level step along the outward normal, to 0.02 px.
-        double best = 0.0, edge = NAN;
-        for (double t = 0.0; t < std::abs(d_axis) + 3.0; t += 0.02) {
-          const double g =
-              std::abs(sample(r.image, c + (t + 0.5) * n) - sample(r.image, c + (t - 0.5) * n));
-          if (g > best) best = g, edge = t;
-        }
-        REQUIRE(std::isfinite(edge));
-        INFO("rod " << rod.rod << " at " << s << ": edge " << edge << " px from the axis, limb "
-                    << std::abs(d_axis) << ", step " << best);
-        CHECK(best > 10.0);
-        CHECK(std::abs(edge - std::abs(d_axis)) < 1.0);
-        errors.push_back(edge - std::abs(d_axis));
-      }
-    }
+  // Flat (self-lit, uniform) rods: their edges are the limbs. Polished metal ones darken
+  // toward the limbs (they mirror the floor): the edges move inward, both sides alike, so
+  // the midline stays.
+  for (const auto finish : {PovrayOptions::RodFinish::kFlat, PovrayOptions::RodFinish::kMetal}) {
+    const bool flat = finish == PovrayOptions::RodFinish::kFlat;
+    PovrayOptions options;
+    options.clutter = false;  // a plain floor behind the rods: their edges are against it
+    options.rod_finish = finish;
+    options.linear_output = flat;  // sRGB output moves an edge toward its dark side
+    const Rendering r = render_povray(scene, RenderOptions{}, options, dir, "rods");
+    const LimbErrors e = limb_errors(scene.camera, r);
+    REQUIRE(e.midline.size() >= 12);
+    double worst = 0.0, mean = 0.0;
+    WARN("POV-Ray " << (flat ? "flat" : "metal") << " rods: edges - limbs "
+                    << summary(e.edge, &worst, &mean));
+    CHECK(worst < (flat ? 0.3 : 1.5));
+    CHECK(std::abs(mean) < (flat ? 0.1 : 1.0));
+    WARN("POV-Ray " << (flat ? "flat" : "metal") << " rods: midline of the edges - of the limbs "
+                    << summary(e.midline, &worst, &mean));
+    CHECK(worst < (flat ? 0.3 : 0.6));  // metal: lit from one side
+    CHECK(std::abs(mean) < 0.1);
   }
-  REQUIRE(errors.size() >= 24);
-  double sum = 0.0, worst = 0.0, mean = 0.0;
-  for (const double e : errors) sum += e * e, worst = std::max(worst, std::abs(e)), mean += e;
-  WARN("POV-Ray rod edges against the limb lines: RMS "
-       << std::sqrt(sum / errors.size()) << " px, mean " << mean / errors.size()
-       << " px (+ outward), worst " << worst << " px over " << errors.size());
-  CHECK(std::abs(mean / errors.size()) < 0.5);
   fs::remove_all(dir);
 }
 

@@ -79,13 +79,22 @@ std::string camera_block(const CameraModel& camera, const PovrayOptions& options
 }
 
 /// Rods: polished metal cylinders, A to B (the truth's axis, radius).
-std::string rods_block(const std::vector<RodTruth>& rods) {
-  std::string out =
-      "#declare RodTexture = texture {\n"
-      "  pigment { rgb 0.75 }\n"
-      "  finish { ambient 0.08 diffuse 0.55 brilliance 2 specular 0.9 roughness 0.004 metallic\n"
-      "           reflection { 0.18 metallic } }\n"
-      "}\n";
+std::string rods_block(const std::vector<RodTruth>& rods, PovrayOptions::RodFinish finish) {
+  std::string out = "#declare RodTexture = texture {\n  pigment { rgb 0.75 }\n";
+  switch (finish) {
+    case PovrayOptions::RodFinish::kMetal:
+      out +=
+          "  finish { ambient 0.08 diffuse 0.55 brilliance 2 specular 0.9 roughness 0.004 "
+          "metallic\n           reflection { 0.18 metallic } }\n";
+      break;
+    case PovrayOptions::RodFinish::kMatte:
+      out += "  finish { ambient 0.1 diffuse 0.8 }\n";
+      break;
+    case PovrayOptions::RodFinish::kFlat:  // self-lit, uniform: exact limb edges
+      out += "  finish { ambient 1 diffuse 0 }\n";
+      break;
+  }
+  out += "}\n";
   for (const RodTruth& rod : rods)
     out += fmt::format("cylinder {{ {}, {}, {} texture {{ RodTexture }} }}\n", vec(rod.A_C),
                        vec(rod.B_C), rod.radius);
@@ -107,7 +116,7 @@ std::string board_block(const BoardSpec& board, const Eigen::Isometry3d& X_CT,
       "  texture {{\n"
       "    pigment {{ image_map {{ png \"{4}\" gamma 1.0 once }}\n"
       "              scale <{5}, {6}, 1> translate <{0}, {3}, 0> }}\n"
-      "    finish {{ ambient 0.04 diffuse 0.8 specular 0.12 roughness 0.03 }}\n"
+      "    finish {{ ambient 0.04 diffuse 0.8 specular 0.03 roughness 0.05 }}\n"
       "  }}\n  {7}\n}}\n"
       "box {{ <{0}, {1}, 1e-4>, <{2}, {3}, 0.005> pigment {{ rgb 0.35 }}\n"
       "  finish {{ ambient 0.04 diffuse 0.7 }} {7} }}\n",
@@ -235,7 +244,7 @@ std::string povray_source(const Scene& scene, const Rendering& truth, const Povr
       truth.X_CT * Eigen::Vector3d(lo.x() + size.x() / 2, lo.y() + size.y() / 2, 0.0);
   out += camera_block(scene.camera, options, board_centre_C);
   out += light_block(n_C, centre.norm(), options, seed);
-  out += rods_block(truth.rods);
+  out += rods_block(truth.rods, options.rod_finish);
   const int w = static_cast<int>(std::lround(size.x() * texture_ppm));
   const int h = static_cast<int>(std::lround(size.y() * texture_ppm));
   out += board_block(scene.board, truth.X_CT, texture_file, cv::Size(w, h), texture_ppm);
@@ -348,6 +357,7 @@ cv::Mat run_povray(const fs::path& pov_file, int width, int height, const Povray
                                    fmt::format("+WT{}", std::max(1, options.threads)),
                                    "+I" + pov_file.filename().string(),
                                    "+O" + image};
+  if (options.linear_output) argv.push_back("File_Gamma=1.0");
   if (options.antialias_depth > 1)
     argv.insert(argv.end(), {fmt::format("+A{}", options.antialias_threshold), "+AM2",
                              fmt::format("+R{}", options.antialias_depth)});

@@ -23,8 +23,15 @@ struct PovrayOptions {
   double aperture = 0.0;    ///< focal blur: lens aperture, m; 0 = pinhole, all sharp
   int blur_samples = 32;    ///< rays per pixel of the focal blur
   bool clutter = true;      ///< boxes on the floor (else a bare textured floor)
-  int threads = 1;          ///< povray's render threads (+WT)
-  std::string executable;   ///< the povray program; empty: $PMCAL_POVRAY, else `povray` on PATH
+  /// The rods: polished metal (highlights, reflections), matte paint, or flat (self-lit,
+  /// one grey level: their edges are exactly the limbs, for tests of the geometry).
+  enum class RodFinish { kMetal, kMatte, kFlat };
+  RodFinish rod_finish = RodFinish::kMetal;
+  /// The image's grey levels: sRGB-encoded as a camera's (POV-Ray's default), or linear
+  /// in the light (an anti-aliased edge's levels then average the two sides exactly).
+  bool linear_output = false;
+  int threads = 1;         ///< povray's render threads (+WT)
+  std::string executable;  ///< the povray program; empty: $PMCAL_POVRAY, else `povray` on PATH
 };
 
 /// The POV-Ray source of a scene whose truth is `truth` (render()'s: X_CT and the rods'

@@ -375,6 +375,7 @@ cv::Mat run_povray(const fs::path& pov_file, int width, int height, const Povray
     out.convertTo(out, CV_32F);
   fs::remove(dir / image);
   fs::remove(log);
+  fs::remove(dir / (stem + "_povray.pov-state"));  // povray's state, to continue a render
   return out;
 }
 

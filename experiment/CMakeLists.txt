@@ -7,7 +7,7 @@ target_include_directories(pmcal_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pmcal_experiment PUBLIC pmcal::vision pmcal::identification
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json Ceres::ceres)
+  PRIVATE pmcal::legs yaml-cpp nlohmann_json::nlohmann_json Ceres::ceres)
 target_compile_definitions(pmcal_experiment PRIVATE PMCAL_VERSION="${PROJECT_VERSION}"
   PMCAL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
 set_target_properties(pmcal_experiment PROPERTIES

@@ -15,7 +15,7 @@ endforeach()
 
 # The I4's four-step legs procedure: a static library (for its tests) and the
 # method plugin `legs4` that ships with the I4.
-add_library(pmcal_i4_legs4 STATIC i4/legs4/legs_four_step.cpp)
+add_library(pmcal_i4_legs4 STATIC i4/legs4/legs_four_step.cpp i4/legs4/fixed_point.cpp)
 add_library(pmcal::i4_legs4 ALIAS pmcal_i4_legs4)
 set_target_properties(pmcal_i4_legs4 PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pmcal_i4_legs4 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/i4/legs4>)

@@ -13,6 +13,9 @@
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/observers/legs/edge_search.hpp"
+#include "pmcal/observers/legs/legs_observer.hpp"
+#include "pmcal/observers/legs/limbs.hpp"
 #include "pmcal/vision/scene_file.hpp"
 #include "yaml_fields.hpp"
 
@@ -209,6 +212,61 @@ void add_method_pose_sets(SessionSpec& spec, const Method& method, const std::st
   }
 }
 
+namespace {
+
+/// Whether the legs observer can measure the lines of leg `leg`'s rods in the image at
+/// joint values q, as its own visibility stage predicts it from the nominal geometry and
+/// the camera pose (search_limbs on an empty image): each rod searchable, at least half
+/// of its limb stations in view and not hidden (by the board or a crossing rod), and no
+/// parallel rod within the edge search's reach (the observer then keeps the direction
+/// only: which limb is whose cannot be told, so neither is the line's position).
+bool leg_lines_measurable(const SessionSpec& spec, const Eigen::VectorXd& q, int leg,
+                          const cv::Mat& blank) {
+  const MechanismModel& model = *spec.model;
+  const Eigen::VectorXd xi = spec.nominal.values();
+  Eigen::VectorXd X;
+  try {
+    X = model.dkm(xi, q);
+  } catch (const Error&) {
+    return false;
+  }
+  legs::SceneView scene;
+  scene.camera = spec.camera;
+  scene.f = 0.5 * (spec.camera.K(0, 0) + spec.camera.K(1, 1));
+  const std::vector<Rod> rods = model.legs(xi, X);
+  for (const Rod& rod : rods) {
+    legs::PredictedRod p;
+    p.A = spec.setup.X_CB * rod.A;
+    p.B = spec.setup.X_CB * rod.B;
+    p.L = (p.B - p.A).norm();
+    p.u = (p.B - p.A) / p.L;
+    p.r = rod.radius;
+    scene.rods.push_back(p);
+  }
+  scene.X_CT = spec.setup.X_CB * model.end_effector(xi, X) * spec.setup.X_ET;
+  scene.board_min = spec.board.top_left_T();
+  scene.board_max = scene.board_min + spec.board.size();
+  int seen = 0;
+  for (std::size_t k = 0; k < rods.size(); ++k) {
+    if (rods[k].leg != leg) continue;
+    const legs::PredictedRod& rod = scene.rods[k];
+    double t0 = 0, t1 = 0;
+    if (legs::rod_view(rod, t0, t1) != legs::RodView::kSearchable) return false;
+    Eigen::Vector3d h[2];
+    legs::limb_planes(rod.A, rod.u, rod.r, h[0], h[1]);
+    const auto a = spec.camera.project(rod.A + t0 * rod.u), b = spec.camera.project(rod.A + t1 * rod.u);
+    if (!a || !b) return false;
+    const int samples =
+        std::clamp(static_cast<int>((*a - *b).norm() / legs::kSampleSpacingPx), 10, 120);
+    const legs::LimbSearch ls = legs::search_limbs(scene, k, blank, h, t0, t1, samples);
+    if (2 * ls.unhidden < ls.total || ls.parallel_beside) return false;
+    ++seen;
+  }
+  return seen > 0;
+}
+
+}  // namespace
+
 std::vector<Sample> session_joints(const SessionSpec& spec) {
   const MechanismModel& model = *spec.model;
   const ParameterSet& truth = spec.truth;
@@ -243,10 +301,14 @@ std::vector<Sample> session_joints(const SessionSpec& spec) {
     X[spec.line_axis] += spec.line_length * (static_cast<double>(k) / (spec.counts.line - 1) - 0.5);
     add(ikm_within_strokes(model, truth, X), std::string(sets::kLine));
   }
+  // The locked sets: poses where the locked leg's rod lines can be measured.
+  const cv::Mat blank(spec.camera.height, spec.camera.width, CV_8UC1, cv::Scalar(0));
   if (spec.counts.locked > 0 && spec.pose_set_kinds.count(pose_set_kinds::kLockedActuators))
     for (int a = 0; a < model.num_actuators(); ++a)
       for (double offset : {-0.15, 0.15})
-        for (const auto& q : locked_actuator_set(model, truth, centre, a, offset, spec.counts.locked))
+        for (const auto& q : locked_actuator_set(
+                 model, truth, centre, a, offset, spec.counts.locked,
+                 [&](const Eigen::VectorXd& q) { return leg_lines_measurable(spec, q, a, blank); }))
           add(q, locked_set_name(a + 1));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = fmt::format("{:04}.png", k);
   return samples;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-
-#include <fmt/format.h>
+#include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -121,33 +121,95 @@ std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
 
 std::string locked_set_name(int actuator) { return fmt::format("locked_{}", actuator); }
 
+namespace {
+
+/// The pose of locked set `actuator` at phase t on a circle of `radius` about X_centre,
+/// with q[actuator] = q_lock exactly, or nullopt when it cannot be held there.
+std::optional<Eigen::VectorXd> locked_pose(const MechanismModel& model, const Eigen::VectorXd& xi,
+                                           const Eigen::VectorXd& X_centre, int actuator,
+                                           double q_lock, double radius, double t,
+                                           Eigen::VectorXd* X_out) {
+  Eigen::VectorXd X = X_centre;
+  X[1] += radius * std::cos(t);
+  X[2] += radius * std::sin(t);
+  if (X.size() > 3) X[3] += 0.03 * std::sin(2 * t);
+  Eigen::VectorXd q = model.ikm(xi, X);
+  for (int it = 0; it < 20 && std::abs(q[actuator] - q_lock) > 1e-13; ++it) {
+    const Eigen::MatrixXd J = model.jacobian(xi, X);
+    X[0] -= (q[actuator] - q_lock) / J(actuator, 0);
+    q = model.ikm(xi, X);
+  }
+  if (!(std::abs(q[actuator] - q_lock) < 1e-9)) return std::nullopt;
+  q[actuator] = q_lock;  // exactly: the samples are grouped by this value
+  *X_out = X;
+  return q;
+}
+
+}  // namespace
+
 std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
                                                  const ParameterSet& geometry,
                                                  const Eigen::VectorXd& X_centre, int actuator,
-                                                 double q_lock_offset, int count) {
+                                                 double q_lock_offset, int count,
+                                                 const LockedPoseFilter& accept) {
   const Eigen::VectorXd& xi = geometry.values();
   assert(actuator >= 0 && actuator < model.num_actuators());
   assert(X_centre.size() == model.pose_dim() && model.pose_dim() >= 3);
   const double q_lock = model.ikm(xi, X_centre)[actuator] + q_lock_offset;
   std::vector<Eigen::VectorXd> joints;
-  for (int k = 0; k < count; ++k) {
-    const double t = 2 * M_PI * k / std::max(count, 1);
-    Eigen::VectorXd X = X_centre;
-    X[1] += 0.12 * std::cos(t);
-    X[2] += 0.12 * std::sin(t);
-    if (X.size() > 3) X[3] += 0.03 * std::sin(2 * t);
-    Eigen::VectorXd q = model.ikm(xi, X);
-    for (int it = 0; it < 20 && std::abs(q[actuator] - q_lock) > 1e-13; ++it) {
-      const Eigen::MatrixXd J = model.jacobian(xi, X);
-      X[0] -= (q[actuator] - q_lock) / J(actuator, 0);
-      q = model.ikm(xi, X);
+  Eigen::VectorXd X;
+  if (!accept) {
+    for (int k = 0; k < count; ++k) {
+      const double t = 2 * M_PI * k / std::max(count, 1);
+      const auto q = locked_pose(model, xi, X_centre, actuator, q_lock, 0.12, t, &X);
+      PMCAL_THROW_UNLESS(q.has_value(), NumericalError,
+                         "locked_actuator_set: pose {} cannot hold actuator {} at q = {:.6f} m",
+                         k, actuator + 1, q_lock);
+      check_strokes(model, geometry.strokes(), *q, &X);
+      joints.push_back(*q);
     }
-    PMCAL_THROW_UNLESS(std::abs(q[actuator] - q_lock) < 1e-9, NumericalError,
-                       "locked_actuator_set: pose {} cannot hold actuator {} at q = {:.6f} m", k,
-                       actuator + 1, q_lock);
-    q[actuator] = q_lock;  // exactly: the samples are grouped by this value
-    check_strokes(model, geometry.strokes(), q, &X);
-    joints.push_back(q);
+    return joints;
+  }
+  // Candidates kept by `accept`, then `count` of them spread out in (Y, Z).
+  constexpr int kPhases = 24;
+  std::vector<Eigen::VectorXd> kept_q;
+  std::vector<Eigen::Vector2d> kept_YZ;
+  int candidates = 0;
+  for (const double radius : {0.12, 0.09, 0.06})
+    for (int k = 0; k < kPhases; ++k) {
+      ++candidates;
+      const auto q = locked_pose(model, xi, X_centre, actuator, q_lock, radius,
+                                 2 * M_PI * k / kPhases, &X);
+      if (!q) continue;
+      try {
+        check_strokes(model, geometry.strokes(), *q, &X);
+      } catch (const WorkspaceError&) {
+        continue;
+      }
+      if (!accept(*q)) continue;
+      kept_q.push_back(*q);
+      kept_YZ.emplace_back(X[1], X[2]);
+    }
+  PMCAL_THROW_UNLESS(static_cast<int>(kept_q.size()) >= count, InputError,
+                     "locked set of actuator {} at q = {:.6f} m: {} of {} candidate poses within "
+                     "the strokes are accepted (the locked leg's rods measurable), {} needed",
+                     actuator + 1, q_lock, kept_q.size(), candidates, count);
+  std::vector<char> taken(kept_q.size(), 0);
+  std::vector<double> nearest(kept_q.size(), std::numeric_limits<double>::infinity());
+  std::size_t next = 0;
+  for (int n = 0; n < count; ++n) {
+    taken[next] = 1;
+    joints.push_back(kept_q[next]);
+    double farthest = -1;
+    for (std::size_t j = 0; j < kept_q.size(); ++j) {
+      nearest[j] = std::min(nearest[j], (kept_YZ[j] - kept_YZ[next]).norm());
+      if (!taken[j] && nearest[j] > farthest) farthest = nearest[j];
+    }
+    for (std::size_t j = 0; j < kept_q.size(); ++j)
+      if (!taken[j] && nearest[j] == farthest) {
+        next = j;
+        break;
+      }
   }
   return joints;
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fixed_point.hpp"
 #include "pmcal/core/error.hpp"
 
 namespace pmcal {
@@ -22,48 +23,37 @@ constexpr double kLockTolerance = 1e-6;
 /// Lines whose directions span less than this (rad, roughly) do not determine a point.
 constexpr double kMinLineSpread = 1e-4;
 
-/// A line of C: unit direction u and its point nearest the origin p = u x m.
-struct Line {
-  Eigen::Vector3d u, p;
-};
-
-Line line_of(const RodObservation& rod, const Sample& sample, std::string_view set) {
-  PMCAL_THROW_UNLESS(rod.m_C.has_value(), InputError,
-                     "set '{}', image '{}': rod {} has no line position (moment m_C); the "
-                     "four-step legs method needs the lines in 3D",
-                     set, sample.image, rod.rod);
+/// The rod's unit direction (steps 3 and 4 need no more).
+Eigen::Vector3d direction_of(const RodObservation& rod, const Sample& sample, std::string_view set) {
   const double n = rod.u_C.norm();
-  PMCAL_THROW_UNLESS(std::isfinite(n) && n > 0.5 && rod.m_C->allFinite(), InputError,
+  PMCAL_THROW_UNLESS(std::isfinite(n) && n > 0.5 && (!rod.m_C || rod.m_C->allFinite()), InputError,
                      "set '{}', image '{}': rod {} has a non-finite or non-unit direction", set,
                      sample.image, rod.rod);
-  const Eigen::Vector3d u = rod.u_C / n;
-  return {u, u.cross(*rod.m_C)};
+  return rod.u_C / n;
 }
 
-/// The point minimising the sum of squared distances to `lines`:
-/// sum (I - u u^T) x = sum (I - u u^T) p.
-Eigen::Vector3d intersect(const std::vector<Line>& lines, const std::string& what,
-                          double* sum_sq_distance) {
+/// The rod's line, its point nearest C and their covariance.
+legs4::MeasuredLine line_of(const RodObservation& rod, const Sample& sample, std::string_view set) {
+  assert(rod.m_C.has_value());
+  legs4::MeasuredLine l;
+  l.u = direction_of(rod, sample, set);
+  l.p = l.u.cross(*rod.m_C);
+  l.cov = rod_direction_point_covariance(rod);
+  return l;
+}
+
+/// Throws unless the lines' directions spread enough to determine the point they pivot
+/// about: the smallest eigenvalue of sum (I - u u^T) / n.
+void check_spread(const std::vector<legs4::MeasuredLine>& lines, const std::string& what) {
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  for (const Line& l : lines) {
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - l.u * l.u.transpose();
-    M += P;
-    b += P * l.p;
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(M);
+  for (const legs4::MeasuredLine& l : lines) M += Eigen::Matrix3d::Identity() - l.u * l.u.transpose();
   const double n = static_cast<double>(lines.size());
-  PMCAL_THROW_UNLESS(eig.eigenvalues()[0] / n > kMinLineSpread * kMinLineSpread, InputError,
+  const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvalues()[0] / n;
+  PMCAL_THROW_UNLESS(lambda > kMinLineSpread * kMinLineSpread, InputError,
                      "{}: the {} rod lines are (nearly) parallel (smallest eigenvalue of "
                      "sum(I - u u^T) / n = {:.3g}) and do not determine the joint: move the "
                      "end-effector more while the actuator is locked",
-                     what, lines.size(), eig.eigenvalues()[0] / n);
-  const Eigen::Vector3d x = eig.eigenvectors() * (eig.eigenvalues().cwiseInverse().asDiagonal() *
-                                                  (eig.eigenvectors().transpose() * b));
-  for (const Line& l : lines)
-    *sum_sq_distance +=
-        ((Eigen::Matrix3d::Identity() - l.u * l.u.transpose()) * (x - l.p)).squaredNorm();
-  return x;
+                     what, lines.size(), lambda);
 }
 
 /// Rods of each leg, from the model at the workspace centre.
@@ -95,12 +85,15 @@ struct Step1 {
   double joint_rms = 0;
 };
 
+/// Step 1: the joints of every locked rod and the actuator axis in one weighted least
+/// squares of all the locked sets' lines (fixed_point.hpp): rod r's joint at J_r + q x_B.
 Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
             const std::array<std::vector<int>, kLegs>& leg_rods) {
   Step1 out;
-  std::vector<Eigen::Vector3d> slopes;
-  double sum_sq = 0;
-  int lines_used = 0;
+  std::vector<legs4::PivotLine> pivots;
+  int rods = 0;
+  for (const auto& r : leg_rods)
+    for (const int k : r) rods = std::max(rods, k + 1);
   for (int i = 0; i < kLegs; ++i) {
     const std::string set = locked_set_name(i + 1);
     const std::vector<const Sample*> locked = select(samples, set);
@@ -128,7 +121,6 @@ Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
         "needs two or more locked values to find the actuator axis x_B",
         set, i + 1, i + 1, groups.front().front()->q[i]);
     std::vector<double> qs;
-    std::vector<Eigen::Vector3d> As;
     for (const auto& group : groups) {
       double q_mean = 0;
       for (const Sample* s : group) q_mean += s->q[i];
@@ -138,56 +130,48 @@ Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
           "set '{}': actuator {} locked at q_{} = {:.6f} m has {} pose (image '{}'); "
           "each locked value needs at least 2 poses to intersect the rod lines",
           set, i + 1, i + 1, q_mean, group.size(), group.front()->image);
-      Eigen::Vector3d A = Eigen::Vector3d::Zero();
       for (const int rod : leg_rods[static_cast<std::size_t>(i)]) {
-        std::vector<Line> lines;
+        std::vector<legs4::MeasuredLine> lines;
+        int directions_only = 0;
         for (const Sample* s : group)
-          if (const RodObservation* r = find_rod(*s, rod)) lines.push_back(line_of(*r, *s, set));
+          if (const RodObservation* r = find_rod(*s, rod)) {
+            if (!r->m_C) {
+              ++directions_only;
+              continue;
+            }
+            lines.push_back(line_of(*r, *s, set));
+            pivots.push_back({rod, s->q[i], lines.back()});
+          }
         const std::string what =
             fmt::format("set '{}', q_{} = {:.6f} m, rod {}", set, i + 1, q_mean, rod);
         PMCAL_THROW_UNLESS(lines.size() >= 2, InputError,
-                           "{}: observed in {} pose(s); at least 2 are needed", what, lines.size());
-        A += intersect(lines, what, &sum_sq);
-        lines_used += static_cast<int>(lines.size());
+                           "{}: its line position (moment m_C) is measured in {} of {} "
+                           "pose(s) ({} with the direction only); at least 2 are needed",
+                           what, lines.size(), group.size(), directions_only);
+        check_spread(lines, what);
       }
-      A /= static_cast<double>(leg_rods[static_cast<std::size_t>(i)].size());
       qs.push_back(q_mean);
-      As.push_back(A);
     }
-    // A(q) = A(0) + q d: least squares over the locked values.
-    double qm = 0;
-    Eigen::Vector3d Am = Eigen::Vector3d::Zero();
-    for (std::size_t g = 0; g < qs.size(); ++g) {
-      qm += qs[g];
-      Am += As[g];
-    }
-    qm /= static_cast<double>(qs.size());
-    Am /= static_cast<double>(qs.size());
-    double sqq = 0;
-    Eigen::Vector3d sqA = Eigen::Vector3d::Zero();
-    for (std::size_t g = 0; g < qs.size(); ++g) {
-      sqq += (qs[g] - qm) * (qs[g] - qm);
-      sqA += (qs[g] - qm) * (As[g] - Am);
-    }
-    slopes.push_back(sqA / sqq);
     out.q.push_back(qs);
-    out.A.push_back(As);
   }
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& d : slopes) {
-    PMCAL_THROW_UNLESS(d.norm() > 0.5 && d.norm() < 2.0, InputError,
-                       "step 1: a joint centre moves {:.4g} m per metre of encoder travel; "
-                       "expected about 1 (are the locked sets labelled with the right actuator?)",
-                       d.norm());
-    x += d.normalized();
-  }
-  out.x_B = x.normalized();
+  // The free slope first (its length checks the labels), then the joints with it unit.
+  const double slope = legs4::fit_pivots(pivots, rods, true, false).d.norm();
+  PMCAL_THROW_UNLESS(slope > 0.5 && slope < 2.0, InputError,
+                     "step 1: the joint centres move {:.4g} m per metre of encoder travel; "
+                     "expected about 1 (are the locked sets labelled with the right actuator?)",
+                     slope);
+  const legs4::PivotFit fit = legs4::fit_pivots(pivots, rods, true, true);
+  out.x_B = fit.d;
   for (int i = 0; i < kLegs; ++i) {
     Eigen::Vector3d A0 = Eigen::Vector3d::Zero();
-    for (std::size_t g = 0; g < out.q[i].size(); ++g) A0 += out.A[i][g] - out.q[i][g] * out.x_B;
-    out.A0.push_back(A0 / static_cast<double>(out.q[i].size()));
+    for (const int rod : leg_rods[static_cast<std::size_t>(i)]) A0 += fit.J[static_cast<std::size_t>(rod)];
+    A0 /= static_cast<double>(leg_rods[static_cast<std::size_t>(i)].size());
+    out.A0.push_back(A0);
+    std::vector<Eigen::Vector3d> As;
+    for (const double q : out.q[static_cast<std::size_t>(i)]) As.push_back(A0 + q * out.x_B);
+    out.A.push_back(As);
   }
-  out.joint_rms = std::sqrt(sum_sq / std::max(lines_used, 1));
+  out.joint_rms = fit.rms_distance;
   return out;
 }
 
@@ -233,50 +217,43 @@ Eigen::Vector4d step2(const std::array<Eigen::Vector3d, 3>& V, const Eigen::Vect
   return p;
 }
 
-/// Minimiser of F(L) = sum_t (c0 + c1 L + c2 L^2)^2 over L > 0: among the real
-/// roots of F'(L) (a cubic), polished by Newton.
-double minimise_quartic(const std::vector<Eigen::Vector3d>& c, double* F_min) {
-  const auto F = [&](double L) {
-    double s = 0;
-    for (const auto& t : c) s += std::pow(t[0] + t[1] * L + t[2] * L * L, 2);
-    return s;
+/// Step 3, eq. (11): |B_i B_j| = |a + L b| (a = A_j - A_i, b = u_j - u_i per pose and pair)
+/// is the same 2 S at every pose. (L, S) by Gauss-Newton on the residuals |a + L b| - 2 S,
+/// from the nominal (L0, S0): F'_2 of the consecutive poses' squared distances has a second
+/// minimum, which noise makes the lower one (L 120 mm long, S 66 mm short at the default
+/// noise). Returns L; `S` and `rms` (m) at the solution.
+double fit_L(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& ab, double L0,
+             double S0, double* S, double* rms) {
+  Eigen::Vector2d x(L0, S0);
+  const auto residuals = [&](const Eigen::Vector2d& y, Eigen::MatrixX2d* J) {
+    Eigen::VectorXd r(static_cast<Eigen::Index>(ab.size()));
+    if (J) J->resize(r.size(), 2);
+    for (std::size_t k = 0; k < ab.size(); ++k) {
+      const Eigen::Vector3d d = ab[k].first + y[0] * ab[k].second;
+      const double n = d.norm();
+      r[static_cast<Eigen::Index>(k)] = n - 2 * y[1];
+      if (J) J->row(static_cast<Eigen::Index>(k)) << d.dot(ab[k].second) / n, -2.0;
+    }
+    return r;
   };
-  // F'/2 = sum (c0 + c1 L + c2 L^2)(c1 + 2 c2 L) = a0 + a1 L + a2 L^2 + a3 L^3.
-  double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-  for (const auto& t : c) {
-    a0 += t[0] * t[1];
-    a1 += t[1] * t[1] + 2 * t[0] * t[2];
-    a2 += 3 * t[1] * t[2];
-    a3 += 2 * t[2] * t[2];
+  for (int it = 0; it < 50; ++it) {
+    Eigen::MatrixX2d J;
+    const Eigen::VectorXd r = residuals(x, &J);
+    const Eigen::Vector2d step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    PMCAL_THROW_UNLESS(step.allFinite(), NumericalError,
+                       "step 3 (eq. 11): the Gauss-Newton step for L is not finite: the leg "
+                       "directions do not change between the identification poses?");
+    x += step;
+    if (step.norm() < 1e-14 * (1 + x.norm())) break;
   }
-  PMCAL_THROW_UNLESS(a3 > 0 && std::isfinite(a0 + a1 + a2 + a3), InputError,
-                     "step 3 (eq. 11): the leg directions do not change between the "
-                     "identification poses, so L is not determined");
-  Eigen::Matrix3d companion;
-  companion << -a2 / a3, -a1 / a3, -a0 / a3, 1, 0, 0, 0, 1, 0;
-  const Eigen::EigenSolver<Eigen::Matrix3d> eig(companion, false);
-  double best = std::numeric_limits<double>::quiet_NaN();
-  double best_F = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    double L = eig.eigenvalues()[k].real();
-    for (int it = 0; it < 50; ++it) {
-      const double d1 = a0 + L * (a1 + L * (a2 + L * a3));
-      const double d2 = a1 + L * (2 * a2 + L * 3 * a3);
-      if (!(d2 > 0)) break;
-      const double step = d1 / d2;
-      L -= step;
-      if (std::abs(step) < 1e-15 * (1 + std::abs(L))) break;
-    }
-    const double d2 = a1 + L * (2 * a2 + L * 3 * a3);
-    if (L > 0 && d2 >= 0 && F(L) < best_F) {
-      best = L;
-      best_F = F(L);
-    }
-  }
-  PMCAL_THROW_UNLESS(std::isfinite(best), NumericalError,
-                     "step 3 (eq. 11): F'_2(L) has no minimum at a positive L");
-  *F_min = best_F;
-  return best;
+  const Eigen::VectorXd r = residuals(x, nullptr);
+  PMCAL_THROW_UNLESS(r.allFinite() && x[0] > 0 && x[1] > 0, NumericalError,
+                     "step 3 (eq. 11): no solution with L > 0 and S > 0 (L = {:.4g} m, S = "
+                     "{:.4g} m)",
+                     x[0], x[1]);
+  *S = x[1];
+  *rms = std::sqrt(r.squaredNorm() / static_cast<double>(r.size()));
+  return x[0];
 }
 
 }  // namespace
@@ -317,7 +294,7 @@ FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& n
     for (int i = 0; i < kLegs; ++i) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       for (const int rod : leg_rods[static_cast<std::size_t>(i)])
-        if (const RodObservation* r = find_rod(*id[k], rod)) sum += line_of(*r, *id[k], id_set).u;
+        if (const RodObservation* r = find_rod(*id[k], rod)) sum += direction_of(*r, *id[k], id_set);
       PMCAL_THROW_UNLESS(sum.norm() > 0.5, InputError,
                          "set '{}', image '{}': leg {} is not observed (no rod line)", id_set,
                          id[k]->image, i + 1);
@@ -354,20 +331,16 @@ FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& n
   const auto A_C = [&](const Sample& s, int i) -> Eigen::Vector3d {
     return O + (s.q[i] + q0[i]) * s1.x_B + (i >= 2 ? 2 * H : 0.0) * y_B;
   };
-  // |B_i B_j|^2 = |a + L b|^2 = a.a + 2 L a.b + L^2 b.b, a = A_j - A_i, b = u_j - u_i.
-  const auto squared_distance = [&](std::size_t k, int i, int j) -> Eigen::Vector3d {
-    const Eigen::Vector3d a = A_C(*id[k], j) - A_C(*id[k], i);
-    const Eigen::Vector3d b = u[k][static_cast<std::size_t>(j)] - u[k][static_cast<std::size_t>(i)];
-    return {a.squaredNorm(), 2 * a.dot(b), b.squaredNorm()};
-  };
-  std::vector<Eigen::Vector3d> terms;
-  for (std::size_t k = 0; k + 1 < id.size(); ++k) {
-    terms.push_back(squared_distance(k + 1, 0, 1) - squared_distance(k, 0, 1));
-    terms.push_back(squared_distance(k + 1, 2, 3) - squared_distance(k, 2, 3));
-  }
-  double F = 0;
-  const double L = minimise_quartic(terms, &F);
-  result.L_residual = std::sqrt(F / static_cast<double>(terms.size()));
+  // |B_i B_j| = |a + L b|, a = A_j - A_i, b = u_j - u_i, for the pairs (1, 2) and (3, 4).
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> ab;
+  for (std::size_t k = 0; k < id.size(); ++k)
+    for (const auto& [i, j] : {std::pair{0, 1}, std::pair{2, 3}})
+      ab.emplace_back(A_C(*id[k], j) - A_C(*id[k], i),
+                      u[k][static_cast<std::size_t>(j)] - u[k][static_cast<std::size_t>(i)]);
+  double S_fit = 0;  // equal to step 4's S: both are the mean distance / 2
+  const double L =
+      fit_L(ab, nominal.value("L"), nominal.value("S"), &S_fit, &result.L_residual);
+  (void)S_fit;
 
   // Step 4: S and D from the platform joints B_i = A_i + L u_i.
   std::vector<double> S_k, D_k;

@@ -33,8 +33,7 @@ struct FourStepResult {
   double joint_residual = 0;
   /// Step 2: RMS of the eq. (9) residuals V_p . V_q|C - V_p . V_q|B at the solution (m^2).
   double dot_residual = 0;
-  /// Step 3: sqrt(F'_2(L) / (2 (N - 1))), the RMS change of the squared distances
-  /// |B_1 B_2|^2, |B_3 B_4|^2 between consecutive poses (m^2).
+  /// Step 3: RMS over the poses of |B_1 B_2| - 2 S and |B_3 B_4| - 2 S (m).
   double L_residual = 0;
   /// Step 4: standard deviations over the identification poses of the per-pose
   /// estimates of S and D (m).
@@ -47,23 +46,24 @@ struct FourStepResult {
 /// Reads, from `samples`, the sets locked_1 .. locked_4 (step 1: actuator i held
 /// at an encoder value while the end-effector moves, at two or more locked values,
 /// grouped by the samples' q_i, each with at least 2 poses) and the set
-/// "identification" (steps 3 and 4, at least 2 poses). Every rod observation
-/// must carry its line's moment m_C (its position).
+/// "identification" (steps 3 and 4, at least 2 poses). Step 1 uses the locked rods
+/// whose line position (moment m_C) was measured, at least 2 per rod and locked value;
+/// steps 3 and 4 only the directions.
 ///
-/// Step 1: each rod of a locked leg pivots about its base-side joint, found as
-/// the least-squares intersection of its lines; A_i is the midpoint of the two
-/// rods' joints; x_B is the mean of the actuators' directions A_i(q) / dq, and
-/// A_i(0) = A_i(q) - q x_B (averaged over the locked values).
+/// Step 1: each rod of a locked leg pivots about its base-side joint J_r, which moves
+/// along the actuators' common direction x_B: J_r + q x_B for every rod and every line
+/// of the locked sets in one least squares, each line weighted by its covariance at the
+/// joint (fixed_point.hpp); A_i(0) is the midpoint of the leg's two joints.
 /// Step 2, eq. (9)-(10): q02, q03, q04, H by Gauss-Newton on the six dot products
 /// of V = (O A_2, O A_3, O A_4), O = A_1(0).
 /// Step 3, eq. (11): B_i = A_i(q) + L u_i (u_i the mean direction of the leg's
-/// two rods, A_i from the step-2 model placed in C); L minimises F'_2, a quartic,
-/// exactly (roots of its derivative).
+/// two rods, A_i from the step-2 model placed in C); L and S by Gauss-Newton on
+/// |B_1 B_2| - 2 S and |B_3 B_4| - 2 S over the poses, from the nominal L and S.
 /// Step 4: S = |B_1 B_2| / 2 = |B_3 B_4| / 2 and 2 D = y_B . (B_3 - B_1) =
 /// y_B . (B_4 - B_2), averaged over the poses.
 ///
 /// Throws InputError for a mechanism other than the I4, a missing or too small
-/// set (naming it), a single locked value, lines without position, or lines that
+/// set (naming it), a single locked value, a locked rod with fewer than 2 line positions, or lines that
 /// do not determine a point (parallel lines); NumericalError if step 2 or 3 fails.
 FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& nominal,
                               const std::vector<Sample>& samples);

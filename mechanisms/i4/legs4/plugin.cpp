@@ -26,7 +26,7 @@ class Legs4Method final : public pmcal::Method {
     r.poses = f.identification_poses;
     r.diagnostics = {{"joint_rms_m", f.joint_residual},
                      {"dot_products_rms_m2", f.dot_residual},
-                     {"L_rms_m2", f.L_residual},
+                     {"L_rms_m", f.L_residual},
                      {"S_sd_m", f.S_sd},
                      {"D_sd_m", f.D_sd}};
     r.summary = "the four-step legs procedure (Renaud et al. 2004, IV.A.2): no covariance";

@@ -3,6 +3,7 @@
 // Monte Carlo experiments and the test bed of the identifiers.
 #pragma once
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -49,15 +50,25 @@ std::vector<Eigen::VectorXd> equal_displacement_set(const MechanismModel& model,
 /// others moving (pose_set_kinds::kLockedActuators, method.hpp).
 std::string locked_set_name(int actuator);
 
-/// Joint vectors of one locked-actuator set (the I4's four-step legs method, step 1): `count` poses around X_centre (Y and Z on an
-/// ellipse of +-0.12 m, T varied too) with actuator `actuator` (0-based) held at
-/// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's
-/// first coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4,
-/// dq_i/dX = 1, so one step is exact). Throws WorkspaceError if a pose is not
-/// reachable within the geometry's strokes.
+/// Whether a candidate joint vector of a locked set is kept (e.g. the locked leg's rods
+/// measurable in the image: the experiment's visibility prediction).
+using LockedPoseFilter = std::function<bool(const Eigen::VectorXd& q)>;
+
+/// Joint vectors of one locked-actuator set (the I4's four-step legs method, step 1):
+/// `count` poses around X_centre with actuator `actuator` (0-based) held at
+/// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's first
+/// coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4, dq_i/dX = 1, so one
+/// step is exact).
+/// Without `accept`: Y and Z on a circle of 0.12 m at `count` equal steps, T varied
+/// too; WorkspaceError if a pose is not reachable within the geometry's strokes.
+/// With `accept`: candidates on circles of 0.12, 0.09 and 0.06 m (24 phases each),
+/// those within the strokes that `accept` keeps, and of them `count` spread out in
+/// (Y, Z) (farthest point first, from the first kept); InputError, naming the
+/// actuator and the lock, if fewer than `count` are kept.
 std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
                                                  const ParameterSet& geometry,
                                                  const Eigen::VectorXd& X_centre, int actuator,
-                                                 double q_lock_offset, int count);
+                                                 double q_lock_offset, int count,
+                                                 const LockedPoseFilter& accept = {});
 
 }  // namespace pmcal

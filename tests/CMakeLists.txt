@@ -93,5 +93,6 @@ pmcal_add_test(test_methods SOURCES test_methods.cpp
 add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs
   pmcal_method_legs4)
 pmcal_add_test(test_legs4_session SOURCES test_legs4_session.cpp
-  LIBS pmcal::experiment pmcal::identification pmcal::i4_legs4 pmcal::kernel_i4)
-add_dependencies(test_legs4_session pmcal_mechanism_i4 pmcal_method_legs4)
+  LIBS pmcal::experiment pmcal::identification pmcal::i4_legs4 pmcal::legs pmcal::kernel_i4)
+add_dependencies(test_legs4_session pmcal_mechanism_i4 pmcal_method_legs4 pmcal_identifier_jacobian
+  pmcal_identifier_ikm pmcal_identifier_legs)

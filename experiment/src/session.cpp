@@ -220,6 +220,9 @@ namespace {
 /// of its limb stations in view and not hidden (by the board or a crossing rod), and no
 /// parallel rod within the edge search's reach (the observer then keeps the direction
 /// only: which limb is whose cannot be told, so neither is the line's position).
+/// Prediction error allowed for (px): the nominal geometry is millimetres off.
+constexpr double kMarginPx = 3.0;
+
 bool leg_lines_measurable(const SessionSpec& spec, const Eigen::VectorXd& q, int leg,
                           const cv::Mat& blank) {
   const MechanismModel& model = *spec.model;
@@ -260,6 +263,12 @@ bool leg_lines_measurable(const SessionSpec& spec, const Eigen::VectorXd& q, int
         std::clamp(static_cast<int>((*a - *b).norm() / legs::kSampleSpacingPx), 10, 120);
     const legs::LimbSearch ls = legs::search_limbs(scene, k, blank, h, t0, t1, samples);
     if (2 * ls.unhidden < ls.total || ls.parallel_beside) return false;
+    // No other rod within reach of the edge search either, so that a prediction a few px
+    // off (nominal geometry, approximate camera pose) still finds this rod's own limbs.
+    int clear = 0;
+    for (std::size_t s = 0; s < ls.usable.size(); ++s)
+      clear += ls.usable[s] && ls.clear_px[s] >= legs::kSearchPx + 2 + kMarginPx;
+    if (2 * clear < ls.total) return false;
     ++seen;
   }
   return seen > 0;

@@ -175,7 +175,7 @@ std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
   std::vector<Eigen::VectorXd> kept_q;
   std::vector<Eigen::Vector2d> kept_YZ;
   int candidates = 0;
-  for (const double radius : {0.12, 0.09, 0.06})
+  for (const double radius : {0.18, 0.15, 0.12, 0.09, 0.06})
     for (int k = 0; k < kPhases; ++k) {
       ++candidates;
       const auto q = locked_pose(model, xi, X_centre, actuator, q_lock, radius,

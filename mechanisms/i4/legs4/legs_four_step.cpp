@@ -56,16 +56,29 @@ void check_spread(const std::vector<legs4::MeasuredLine>& lines, const std::stri
                      what, lines.size(), lambda);
 }
 
-/// Rods of each leg, from the model at the workspace centre.
-std::array<std::vector<int>, kLegs> rods_per_leg(const MechanismModel& model,
-                                                 const ParameterSet& nominal) {
+/// Rods of each leg, from the model at the workspace centre, and each rod's joint offset
+/// along x_B from its leg's A_i (+-rod_spacing / 2 on the I4).
+struct LegRods {
+  std::array<std::vector<int>, kLegs> rods;
+  std::vector<double> offset;  ///< per rod, m
+};
+
+LegRods rods_per_leg(const MechanismModel& model, const ParameterSet& nominal) {
   const PoseBox box = model.workspace_box();
   const Eigen::VectorXd X = (box.lower + box.upper) / 2;
-  std::array<std::vector<int>, kLegs> out;
+  LegRods out;
   const std::vector<Rod> rods = model.legs(nominal.values(), X);
+  std::array<Eigen::Vector3d, kLegs> mid;
+  mid.fill(Eigen::Vector3d::Zero());
   for (std::size_t k = 0; k < rods.size(); ++k) {
     assert(rods[k].leg >= 0 && rods[k].leg < kLegs);
-    out[static_cast<std::size_t>(rods[k].leg)].push_back(static_cast<int>(k));
+    out.rods[static_cast<std::size_t>(rods[k].leg)].push_back(static_cast<int>(k));
+    mid[static_cast<std::size_t>(rods[k].leg)] += rods[k].A;
+  }
+  for (std::size_t k = 0; k < rods.size(); ++k) {
+    const auto leg = static_cast<std::size_t>(rods[k].leg);
+    out.offset.push_back(
+        (rods[k].A - mid[leg] / static_cast<double>(out.rods[leg].size())).dot(Eigen::Vector3d::UnitX()));
   }
   return out;
 }
@@ -88,12 +101,10 @@ struct Step1 {
 /// Step 1: the joints of every locked rod and the actuator axis in one weighted least
 /// squares of all the locked sets' lines (fixed_point.hpp): rod r's joint at J_r + q x_B.
 Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
-            const std::array<std::vector<int>, kLegs>& leg_rods) {
+            const LegRods& legs) {
   Step1 out;
+  const auto& leg_rods = legs.rods;
   std::vector<legs4::PivotLine> pivots;
-  int rods = 0;
-  for (const auto& r : leg_rods)
-    for (const int k : r) rods = std::max(rods, k + 1);
   for (int i = 0; i < kLegs; ++i) {
     const std::string set = locked_set_name(i + 1);
     const std::vector<const Sample*> locked = select(samples, set);
@@ -130,9 +141,10 @@ Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
           "set '{}': actuator {} locked at q_{} = {:.6f} m has {} pose (image '{}'); "
           "each locked value needs at least 2 poses to intersect the rod lines",
           set, i + 1, i + 1, q_mean, group.size(), group.front()->image);
-      for (const int rod : leg_rods[static_cast<std::size_t>(i)]) {
-        std::vector<legs4::MeasuredLine> lines;
-        int directions_only = 0;
+      // The leg's rods pivot about A_i(q) + o_r x_B: one joint per leg.
+      std::vector<legs4::MeasuredLine> lines;
+      int directions_only = 0;
+      for (const int rod : leg_rods[static_cast<std::size_t>(i)])
         for (const Sample* s : group)
           if (const RodObservation* r = find_rod(*s, rod)) {
             if (!r->m_C) {
@@ -140,32 +152,28 @@ Step1 step1(const MechanismModel& model, const std::vector<Sample>& samples,
               continue;
             }
             lines.push_back(line_of(*r, *s, set));
-            pivots.push_back({rod, s->q[i], lines.back()});
+            pivots.push_back({i, s->q[i] + legs.offset[static_cast<std::size_t>(rod)], lines.back()});
           }
-        const std::string what =
-            fmt::format("set '{}', q_{} = {:.6f} m, rod {}", set, i + 1, q_mean, rod);
-        PMCAL_THROW_UNLESS(lines.size() >= 2, InputError,
-                           "{}: its line position (moment m_C) is measured in {} of {} "
-                           "pose(s) ({} with the direction only); at least 2 are needed",
-                           what, lines.size(), group.size(), directions_only);
-        check_spread(lines, what);
-      }
+      const std::string what = fmt::format("set '{}', q_{} = {:.6f} m", set, i + 1, q_mean);
+      PMCAL_THROW_UNLESS(lines.size() >= 2, InputError,
+                         "{}: the line positions (moments m_C) of leg {}'s rods are measured {} "
+                         "time(s) in {} pose(s) ({} with the direction only); at least 2 are needed",
+                         what, i + 1, lines.size(), group.size(), directions_only);
+      check_spread(lines, what);
       qs.push_back(q_mean);
     }
     out.q.push_back(qs);
   }
   // The free slope first (its length checks the labels), then the joints with it unit.
-  const double slope = legs4::fit_pivots(pivots, rods, true, false).d.norm();
+  const double slope = legs4::fit_pivots(pivots, kLegs, true, false).d.norm();
   PMCAL_THROW_UNLESS(slope > 0.5 && slope < 2.0, InputError,
                      "step 1: the joint centres move {:.4g} m per metre of encoder travel; "
                      "expected about 1 (are the locked sets labelled with the right actuator?)",
                      slope);
-  const legs4::PivotFit fit = legs4::fit_pivots(pivots, rods, true, true);
+  const legs4::PivotFit fit = legs4::fit_pivots(pivots, kLegs, true, true);
   out.x_B = fit.d;
   for (int i = 0; i < kLegs; ++i) {
-    Eigen::Vector3d A0 = Eigen::Vector3d::Zero();
-    for (const int rod : leg_rods[static_cast<std::size_t>(i)]) A0 += fit.J[static_cast<std::size_t>(rod)];
-    A0 /= static_cast<double>(leg_rods[static_cast<std::size_t>(i)].size());
+    const Eigen::Vector3d A0 = fit.J[static_cast<std::size_t>(i)];
     out.A0.push_back(A0);
     std::vector<Eigen::Vector3d> As;
     for (const double q : out.q[static_cast<std::size_t>(i)]) As.push_back(A0 + q * out.x_B);
@@ -267,11 +275,12 @@ FourStepResult legs_four_step(const MechanismModel& model, const ParameterSet& n
   PMCAL_THROW_UNLESS(nominal.size() == model.parameter_info().size(), InputError,
                      "the nominal geometry has {} parameters, mechanism '{}' has {}",
                      nominal.size(), model.name(), model.parameter_info().size());
-  const auto leg_rods = rods_per_leg(model, nominal);
+  const LegRods legs = rods_per_leg(model, nominal);
+  const auto& leg_rods = legs.rods;
 
   FourStepResult result;
   // Step 1: joint centres and the actuator axis.
-  const Step1 s1 = step1(model, samples, leg_rods);
+  const Step1 s1 = step1(model, samples, legs);
   result.x_B_C = s1.x_B;
   result.A0_C = s1.A0;
   result.locked_q = s1.q;

@@ -214,14 +214,23 @@ TEST_CASE("legs4 on the default experiment's direct path: L unbiased at a third 
     noise.leg_direction = scale * 6.7e-3;
     noise.leg_moment = scale * 9.7e-3;
     const int trials = 40;
-    double sum = 0, sq = 0;
+    const std::vector<std::string> names = {"L", "D", "q02", "q04"};
+    std::vector<double> sums(names.size(), 0.0), sqs(names.size(), 0.0);
     for (int trial = 1; trial <= trials; ++trial) {
       const FourStepResult r = legs_four_step(*spec.model, spec.nominal,
                                               direct_observations(spec, joints, noise, 100 + trial));
-      const double e = r.geometry.value("L") - spec.truth.value("L");
-      sum += e;
-      sq += e * e;
+      for (std::size_t n = 0; n < names.size(); ++n) {
+        const double e = r.geometry.value(names[n]) - spec.truth.value(names[n]);
+        sums[n] += e;
+        sqs[n] += e * e;
+      }
     }
+    for (std::size_t n = 1; n < names.size(); ++n) {
+      const double m = sums[n] / trials;
+      std::printf("  %s error mean %+.2f mm, sd %.2f mm\n", names[n].c_str(), 1e3 * m,
+                  1e3 * std::sqrt((sqs[n] - trials * m * m) / (trials - 1)));
+    }
+    const double sum = sums[0], sq = sqs[0];
     const double mean = sum / trials, sd = std::sqrt((sq - trials * mean * mean) / (trials - 1));
     std::printf("legs4, default session, noise x%.1f, %d trials: L error mean %+.2f mm, sd %.2f mm\n",
                 scale, trials, 1e3 * mean, 1e3 * sd);

@@ -15,6 +15,7 @@
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/experiment/experiment.hpp"
+#include "pmcal/identification/simulate.hpp"
 #include "pmcal/vision/observe.hpp"
 #include "report.hpp"
 
@@ -148,17 +149,40 @@ ImageTrial run_image_trial(const PluginLoader& loader, const Campaign& c, const 
          << std::flush;
   render_images(spec, c.joints, work / "images", image_threads);
   const double render_s = seconds_since(t0);
-  std::vector<Sample> observed = c.joints;
   ObserveOptions oo;
   oo.overlay_dir = work / "overlay";
   oo.threads = image_threads;
   if (log) *log << fmt::format("trial 0: rendered in {:.1f} s; observing\n", render_s) << std::flush;
   const auto t1 = Clock::now();
-  const ObserveSummary summary = observe_images(loader, *c.model, spec.nominal.values(), spec.camera,
-                                                spec.board, work / "images", observed, oo);
-  const double observe_s = seconds_since(t1);
+  // The sets of one method only (the locked sets) are observed apart, after the others,
+  // and the matched noise is measured on the others: what the other methods get does not
+  // depend on them (the camera pose the legs observer uses is located from the boards).
+  const auto own_set = [&](const Sample& s) {
+    for (int a = 0; a < c.model->num_actuators(); ++a)
+      if (s.set == locked_set_name(a + 1)) return true;
+    return false;
+  };
+  std::vector<Sample> common, own;
+  for (const Sample& s : c.joints) (own_set(s) ? own : common).push_back(s);
+  ObserveSummary summary = observe_images(loader, *c.model, spec.nominal.values(), spec.camera,
+                                          spec.board, work / "images", common, oo);
   const std::vector<Sample> truth = true_observations(spec, c.joints, NoiseLevels{});
-  const MeasuredNoise measured = measure_noise(observed, truth);
+  std::vector<Sample> common_truth;
+  for (const Sample& s : truth)
+    if (!own_set(s)) common_truth.push_back(s);
+  const MeasuredNoise measured = measure_noise(common, common_truth);
+  if (!own.empty()) {
+    const ObserveSummary more = observe_images(loader, *c.model, spec.nominal.values(),
+                                               spec.camera, spec.board, work / "images", own, oo);
+    summary.images += more.images;
+    summary.boards += more.boards;
+    summary.rods += more.rods;
+    summary.missing.insert(summary.missing.end(), more.missing.begin(), more.missing.end());
+  }
+  const double observe_s = seconds_since(t1);
+  std::vector<Sample> observed;
+  for (std::size_t k = 0, i = 0, j = 0; k < c.joints.size(); ++k)
+    observed.push_back(own_set(c.joints[k]) ? own[j++] : common[i++]);
   ImageTrial out;
   if (c.config->noise_matched) out.matched = matched_noise(measured, warnings);
   if (options.keep_images) write_session_dataset(spec, observed, truth, work, true);

@@ -12,6 +12,7 @@ namespace pmcal::legs4 {
 namespace {
 
 using Matrix32 = Eigen::Matrix<double, 3, 2>;
+constexpr double kFloor = 1e-9;  ///< m
 
 /// An orthonormal basis across u.
 Matrix32 across(const Eigen::Vector3d& u) {
@@ -28,7 +29,8 @@ Eigen::Matrix2d information(const MeasuredLine& l, const Matrix32& E, double t) 
                         S_pu = l.cov.bottomLeftCorner<3, 3>(),
                         S_pp = l.cov.bottomRightCorner<3, 3>();
   const Eigen::Matrix3d C = S_pp + t * (S_pu + S_up) + t * t * S_uu;
-  const Eigen::Matrix2d C2 = E.transpose() * C * E;
+  // A floor of 1 nm keeps exact (zero-covariance) lines finite.
+  const Eigen::Matrix2d C2 = E.transpose() * C * E + kFloor * kFloor * Eigen::Matrix2d::Identity();
   return C2.inverse();
 }
 

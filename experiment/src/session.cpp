@@ -311,13 +311,19 @@ std::vector<Sample> session_joints(const SessionSpec& spec) {
     add(ikm_within_strokes(model, truth, X), std::string(sets::kLine));
   }
   // The locked sets: poses where the locked leg's rod lines can be measured.
-  const cv::Mat blank(spec.camera.height, spec.camera.width, CV_8UC1, cv::Scalar(0));
+  // (Without a camera, as in sessions made in code for the direct path, as they come.)
+  const cv::Mat blank = spec.camera.width > 0 && spec.camera.height > 0
+                            ? cv::Mat(spec.camera.height, spec.camera.width, CV_8UC1, cv::Scalar(0))
+                            : cv::Mat();
   if (spec.counts.locked > 0 && spec.pose_set_kinds.count(pose_set_kinds::kLockedActuators))
     for (int a = 0; a < model.num_actuators(); ++a)
       for (double offset : {-0.15, 0.15})
         for (const auto& q : locked_actuator_set(
                  model, truth, centre, a, offset, spec.counts.locked,
-                 [&](const Eigen::VectorXd& q) { return leg_lines_measurable(spec, q, a, blank); }))
+                 blank.empty() ? LockedPoseFilter{}
+                               : [&](const Eigen::VectorXd& q) {
+                                   return leg_lines_measurable(spec, q, a, blank);
+                                 }))
           add(q, locked_set_name(a + 1));
   for (std::size_t k = 0; k < samples.size(); ++k) samples[k].image = fmt::format("{:04}.png", k);
   return samples;

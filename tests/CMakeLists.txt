@@ -98,3 +98,7 @@ add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmc
 # The POV-Ray renderer path: its cases SKIP when povray is not installed.
 pmcal_add_test(test_povray SOURCES test_povray.cpp LIBS pmcal::vision pmcal::kernel_i4)
 add_dependencies(test_povray pmcal pmcal_mechanism_i4)
+pmcal_add_test(test_legs4_session SOURCES test_legs4_session.cpp
+  LIBS pmcal::experiment pmcal::identification pmcal::i4_legs4 pmcal::legs pmcal::kernel_i4)
+add_dependencies(test_legs4_session pmcal_mechanism_i4 pmcal_method_legs4 pmcal_identifier_jacobian
+  pmcal_identifier_ikm pmcal_identifier_legs)

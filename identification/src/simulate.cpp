@@ -136,6 +136,7 @@ std::optional<Eigen::VectorXd> locked_pose(const MechanismModel& model, const Ei
   Eigen::VectorXd q = model.ikm(xi, X);
   for (int it = 0; it < 20 && std::abs(q[actuator] - q_lock) > 1e-13; ++it) {
     const Eigen::MatrixXd J = model.jacobian(xi, X);
+    if (!(std::abs(J(actuator, 0)) > 1e-12)) return std::nullopt;  // X[0] does not move it
     X[0] -= (q[actuator] - q_lock) / J(actuator, 0);
     q = model.ikm(xi, X);
   }
@@ -153,8 +154,13 @@ std::vector<Eigen::VectorXd> locked_actuator_set(const MechanismModel& model,
                                                  double q_lock_offset, int count,
                                                  const LockedPoseFilter& accept) {
   const Eigen::VectorXd& xi = geometry.values();
-  assert(actuator >= 0 && actuator < model.num_actuators());
-  assert(X_centre.size() == model.pose_dim() && model.pose_dim() >= 3);
+  PMCAL_THROW_UNLESS(actuator >= 0 && actuator < model.num_actuators(), InputError,
+                     "locked_actuator_set: actuator {} of mechanism '{}', which has {}",
+                     actuator + 1, model.name(), model.num_actuators());
+  PMCAL_THROW_UNLESS(model.pose_dim() >= 3 && X_centre.size() == model.pose_dim(), InputError,
+                     "locked_actuator_set: mechanism '{}' has {} pose coordinates (at least 3 "
+                     "needed: X, Y, Z) and the centre pose {}",
+                     model.name(), model.pose_dim(), X_centre.size());
   const double q_lock = model.ikm(xi, X_centre)[actuator] + q_lock_offset;
   std::vector<Eigen::VectorXd> joints;
   Eigen::VectorXd X;

@@ -58,10 +58,11 @@ using LockedPoseFilter = std::function<bool(const Eigen::VectorXd& q)>;
 /// `count` poses around X_centre with actuator `actuator` (0-based) held at
 /// IKM(X_centre)[actuator] + q_lock_offset, reached by correcting X (the pose's first
 /// coordinate) by Newton on IKM_actuator(X) = q_lock (for the I4, dq_i/dX = 1, so one
-/// step is exact).
+/// step is exact). For mechanisms whose pose starts with X, Y, Z and whose first
+/// coordinate moves the held actuator (InputError on fewer than 3 coordinates).
 /// Without `accept`: Y and Z on a circle of 0.12 m at `count` equal steps, T varied
 /// too; WorkspaceError if a pose is not reachable within the geometry's strokes.
-/// With `accept`: candidates on circles of 0.12, 0.09 and 0.06 m (24 phases each),
+/// With `accept`: candidates on circles of 0.18 to 0.06 m (24 phases each),
 /// those within the strokes that `accept` keeps, and of them `count` spread out in
 /// (Y, Z) (farthest point first, from the first kept); InputError, naming the
 /// actuator and the lock, if fewer than `count` are kept.

@@ -92,3 +92,6 @@ pmcal_add_test(test_methods SOURCES test_methods.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs
   pmcal_method_legs4)
+pmcal_add_test(test_renderer_realism SOURCES test_renderer_realism.cpp LIBS pmcal::vision pmcal::kernel_i4
+  pmcal::kernel_gough pmcal::kernel_h4)
+add_dependencies(test_renderer_realism pmcal_mechanism_i4)

@@ -6,6 +6,8 @@ add_library(pmcal_vision SHARED
   src/board_spec.cpp
   src/board_detect.cpp
   src/renderer.cpp
+  src/renderer_realism.cpp
+  src/renderer_effects.cpp
   src/scene_file.cpp
   src/observer.cpp
   src/observe.cpp)

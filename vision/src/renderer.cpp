@@ -12,13 +12,13 @@
 #include <random>
 
 #include "pmcal/core/error.hpp"
+#include "renderer_internal.hpp"
 
 namespace pmcal {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMinDepth = 1e-3;  // m: points nearer the camera plane are "behind" it
+using namespace render_detail;
 
 // Shading (grey levels of 255). A headlight at the camera centre: Lambertian plus
 // ambient, so that a rod is brightest on its axis and still well above the
@@ -31,20 +31,6 @@ constexpr double kBoardAmbient = 0.6;
 constexpr double kBoardBack = 95.0;
 constexpr double kBackgroundAmplitude = 6.0;  // peak deviation of the background texture
 
-/// A rod in the camera frame: axis from A along unit u, length L, radius r.
-struct Cylinder {
-  Eigen::Vector3d A, u;
-  double L = 0.0, r = 0.0;
-};
-
-/// The board outline in the camera frame: p_C = R p_T + t, printed area [lo, hi] in (x_T, y_T).
-struct Plate {
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  Eigen::Vector2d lo, hi;
-  bool facing = false;  ///< the printed face (toward -z_T) is toward the camera
-};
-
 struct Hit {
   double t = kInf;  ///< ray parameter: the point is t * d
   double value = 0.0;
@@ -52,60 +38,6 @@ struct Hit {
 
 double shade(double albedo, double ambient, const Eigen::Vector3d& n, const Eigen::Vector3d& d) {
   return albedo * (ambient + (1.0 - ambient) * std::abs(n.dot(d)) / d.norm());
-}
-
-/// Nearest intersection t > 0 of the ray t * d with the closed cylinder (side and caps).
-double intersect(const Cylinder& c, const Eigen::Vector3d& d, Eigen::Vector3d* normal) {
-  const double du = d.dot(c.u), Au = c.A.dot(c.u);
-  const Eigen::Vector3d dp = d - du * c.u;    // ray direction across the axis
-  const Eigen::Vector3d p0 = c.A - Au * c.u;  // axis point nearest C
-  double best = kInf;
-  const double a = dp.squaredNorm(), b = dp.dot(p0), cc = p0.squaredNorm() - c.r * c.r;
-  const double disc = b * b - a * cc;
-  if (a > 0.0 && disc >= 0.0) {
-    const double t = (b - std::sqrt(disc)) / a;  // entry point of the infinite cylinder
-    const double s = t * du - Au;
-    if (t > 0.0 && s >= 0.0 && s <= c.L) {
-      best = t;
-      if (normal) *normal = (t * d - c.A - s * c.u) / c.r;
-    }
-  }
-  if (std::abs(du) > 1e-15) {
-    for (const double s : {0.0, c.L}) {  // end caps, discs of normal -u (at A) and +u (at B)
-      const double t = (Au + s) / du;
-      if (t <= 0.0 || t >= best) continue;
-      if ((t * d - c.A - s * c.u).squaredNorm() > c.r * c.r) continue;
-      best = t;
-      if (normal) *normal = s == 0.0 ? Eigen::Vector3d(-c.u) : c.u;
-    }
-  }
-  return best;
-}
-
-/// Intersection t > 0 of the ray t * d with the board's printed rectangle, and p_T.
-double intersect(const Plate& p, const Eigen::Vector3d& d, Eigen::Vector2d* p_T) {
-  const Eigen::Vector3d n = p.R.col(2);
-  const double nd = n.dot(d);
-  if (std::abs(nd) < 1e-15) return kInf;
-  const double t = n.dot(p.t) / nd;
-  if (t <= 0.0) return kInf;
-  const Eigen::Vector3d q = p.R.transpose() * (t * d - p.t);
-  if (q.x() < p.lo.x() || q.x() > p.hi.x() || q.y() < p.lo.y() || q.y() > p.hi.y()) return kInf;
-  if (p_T) *p_T = q.head<2>();
-  return t;
-}
-
-/// Bilinear lookup of an 8-bit texture at continuous pixel coordinates (centres at integers).
-double bilinear(const cv::Mat& tex, double x, double y) {
-  x = std::clamp(x, 0.0, tex.cols - 1.0);
-  y = std::clamp(y, 0.0, tex.rows - 1.0);
-  const int x0 = std::min(static_cast<int>(x), tex.cols - 2 < 0 ? 0 : tex.cols - 2);
-  const int y0 = std::min(static_cast<int>(y), tex.rows - 2 < 0 ? 0 : tex.rows - 2);
-  const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
-  const double fx = x - x0, fy = y - y0;
-  const auto at = [&](int r, int c) { return static_cast<double>(tex.at<std::uint8_t>(r, c)); };
-  return (1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x1)) +
-         fy * ((1 - fx) * at(y1, x0) + fx * at(y1, x1));
 }
 
 /// A smooth low-contrast background: a few long-wavelength plane waves, drawn from the seed.
@@ -142,45 +74,6 @@ struct Background {
   }
 };
 
-/// Per image row, the pixel interval [lo, hi] where an object can be seen (empty: lo > hi).
-struct Footprint {
-  std::vector<int> lo, hi;
-  explicit Footprint(int height) : lo(height, std::numeric_limits<int>::max()), hi(height, -1) {}
-  void everywhere(int width) {
-    std::fill(lo.begin(), lo.end(), 0);
-    std::fill(hi.begin(), hi.end(), width - 1);
-  }
-  /// Covers the box of a projected segment grown by `margin` px.
-  void add_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double margin, int width) {
-    const int height = static_cast<int>(lo.size());
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - margin)));
-    const int y1 =
-        std::min(height - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + margin)));
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - margin)));
-    const int x1 =
-        std::min(width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + margin)));
-    if (x0 > x1) return;
-    for (int y = y0; y <= y1; ++y) {
-      lo[y] = std::min(lo[y], x0);
-      hi[y] = std::max(hi[y], x1);
-    }
-  }
-  /// Covers the projection of the polyline `points` (in C), or everything if one is behind C.
-  void add_polyline(const CameraModel& camera, const std::vector<Eigen::Vector3d>& points,
-                    double margin) {
-    std::vector<Eigen::Vector2d> pixels;
-    for (const Eigen::Vector3d& p : points) {
-      const std::optional<Eigen::Vector2d> px =
-          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
-      if (!px || !px->allFinite()) return everywhere(camera.width);
-      pixels.push_back(*px);
-    }
-    for (std::size_t k = 0; k + 1 < pixels.size(); ++k)
-      add_segment(pixels[k], pixels[k + 1], margin, camera.width);
-    if (pixels.size() == 1) add_segment(pixels[0], pixels[0], margin, camera.width);
-  }
-};
-
 /// Limb planes of a cylinder of length L seen from C (eq. 6): the two planes through C
 /// tangent to it, unit normals ordered so that h1 x h2 is along +u (eq. 7). NaN when C
 /// lies on the extension of the rod (within r of its axis line): seen end-on, the rod
@@ -201,11 +94,6 @@ void limb_planes(const Eigen::Vector3d& A, const Eigen::Vector3d& u, double L, d
   // h . p0 = r for both; (a e1 - b e2) x (a e1 + b e2) = 2 a b (e1 x e2) = 2 a b u.
   h1 = a * e1 - b * e2;
   h2 = a * e1 + b * e2;
-}
-
-Eigen::Vector3d ray(const CameraModel& camera, double x, double y) {
-  const Eigen::Vector2d n = camera.normalised(Eigen::Vector2d(x, y));
-  return {n.x(), n.y(), 1.0};
 }
 
 void check(const CameraModel& camera, const RenderOptions& options) {
@@ -427,7 +315,14 @@ Rendering render(const Scene& scene, const RenderOptions& options) {
     out.rods.push_back(t);
     cylinders.push_back({t.A_C, t.u_C, L, t.radius});
   }
-  draw(scene.camera, scene.board, cylinders, options, out);
+  if (options.realism == Realism::kPlain) {
+    draw(scene.camera, scene.board, cylinders, options, out);
+  } else {
+    const Eigen::Isometry3d X_CE = X_CB * scene.model->end_effector(scene.xi, X);
+    draw_realistic(scene.camera, scene.board, cylinders,
+                   place_bodies(options.bodies, X_CB, X_CE, out.rods),
+                   X_CB.linear() * Eigen::Vector3d::UnitZ(), options, out);
+  }
   return out;
 }
 
@@ -437,7 +332,11 @@ Rendering render_board(const CameraModel& camera, const BoardSpec& board,
   Rendering out;
   out.X_CT = X_CT;
   board_truth(camera, board, out);
-  draw(camera, board, {}, options, out);
+  if (options.realism == Realism::kPlain)
+    draw(camera, board, {}, options, out);
+  else  // lit from above the image and behind the camera
+    draw_realistic(camera, board, {}, {}, Eigen::Vector3d(0.0, -1.0, -1.0).normalized(), options,
+                   out);
   return out;
 }
 

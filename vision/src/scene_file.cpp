@@ -282,7 +282,15 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
   }
   if (const YAML::Node r = doc["render"]) {
     check_map(r, file, "render",
-              {"supersampling", "blur_sigma_px", "noise_sd", "seed", "background", "draw_board"});
+              {"supersampling", "blur_sigma_px", "noise_sd", "seed", "background", "draw_board",
+               "realism"});
+    if (const YAML::Node m = r["realism"]) {
+      try {
+        s.render.realism = parse_realism(text(m, file, "render.realism"));
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: field 'render.realism': {}", where(file, m), e.what()));
+      }
+    }
     if (r["supersampling"])
       s.render.supersampling =
           static_cast<int>(integer(r["supersampling"], file, "render.supersampling", 1, 16));

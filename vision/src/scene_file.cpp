@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 
 /// A mechanism's built-in scene, in its package folder (loader.hpp).
 constexpr const char* kSceneFile = "scene.yaml";
+constexpr const char* kBodiesFile = "bodies.yaml";  // drawn by the realism presets
 
 namespace {
 
@@ -124,6 +125,64 @@ Eigen::Isometry3d pose(const YAML::Node& node, const fs::path& file, const std::
   X.translation() = vector3(node["position"], file, field + ".position");
   X.linear() = rotation(vector3(node["rotation_vector"], file, field + ".rotation_vector"));
   return X;
+}
+
+/// One entry of a bodies file (docs/rendering.md).
+Body body(const YAML::Node& node, const fs::path& file, const std::string& field) {
+  check_map(node, file, field,
+            {"name", "frame", "rod", "shape", "size", "diameter", "length", "position",
+             "rotation_vector", "albedo"});
+  Body b;
+  b.name = node["name"] ? text(node["name"], file, field + ".name") : field;
+  const std::string frame = node["frame"] ? text(node["frame"], file, field + ".frame") : "base";
+  static const std::map<std::string, Body::Frame> frames = {{"base", Body::Frame::kBase},
+                                                            {"end_effector", Body::Frame::kEndEffector},
+                                                            {"rod_a", Body::Frame::kRodA},
+                                                            {"rod_b", Body::Frame::kRodB}};
+  PMCAL_THROW_UNLESS(frames.count(frame), InputError,
+                     "{}: field '{}.frame' must be base, end_effector, rod_a or rod_b, got '{}'",
+                     where(file, node), field, frame);
+  b.frame = frames.at(frame);
+  if (b.frame == Body::Frame::kRodA || b.frame == Body::Frame::kRodB) {
+    PMCAL_THROW_UNLESS(node["rod"], InputError, "{}: field '{}' is attached to a rod end: it needs 'rod'",
+                       where(file, node), field);
+    b.rod = static_cast<int>(integer(node["rod"], file, field + ".rod", 0, 1000));
+  }
+  const std::string shape = node["shape"] ? text(node["shape"], file, field + ".shape") : "box";
+  PMCAL_THROW_UNLESS(shape == "box" || shape == "cylinder", InputError,
+                     "{}: field '{}.shape' must be box or cylinder, got '{}'", where(file, node),
+                     field, shape);
+  const auto positive = [&](const char* key) {
+    PMCAL_THROW_UNLESS(node[key], InputError, "{}: field '{}' ({}) needs '{}'", where(file, node),
+                       field, shape, key);
+    const double v = number(node[key], file, field + "." + key);
+    PMCAL_THROW_UNLESS(v > 0.0, InputError, "{}: field '{}.{}' must be positive, got {}",
+                       where(file, node[key]), field, key, v);
+    return v;
+  };
+  if (shape == "box") {
+    b.shape = Body::Shape::kBox;
+    PMCAL_THROW_UNLESS(node["size"], InputError, "{}: field '{}' (box) needs 'size'",
+                       where(file, node), field);
+    b.size = vector3(node["size"], file, field + ".size");
+    PMCAL_THROW_UNLESS(b.size.minCoeff() > 0.0, InputError,
+                       "{}: field '{}.size' must be positive, got [{}, {}, {}]",
+                       where(file, node["size"]), field, b.size.x(), b.size.y(), b.size.z());
+  } else {
+    b.shape = Body::Shape::kCylinder;
+    const double d = positive("diameter");
+    b.size = Eigen::Vector3d(d, d, positive("length"));
+  }
+  if (node["position"]) b.X_FS.translation() = vector3(node["position"], file, field + ".position");
+  if (node["rotation_vector"])
+    b.X_FS.linear() = rotation(vector3(node["rotation_vector"], file, field + ".rotation_vector"));
+  if (node["albedo"]) {
+    b.albedo = number(node["albedo"], file, field + ".albedo");
+    PMCAL_THROW_UNLESS(b.albedo >= 0.0 && b.albedo <= 255.0, InputError,
+                       "{}: field '{}.albedo' must be in [0, 255], got {}",
+                       where(file, node["albedo"]), field, b.albedo);
+  }
+  return b;
 }
 
 /// The camera pose X_BC: {position, rotation_vector} or {position, look_at, up}.
@@ -283,7 +342,18 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
   if (const YAML::Node r = doc["render"]) {
     check_map(r, file, "render",
               {"supersampling", "blur_sigma_px", "noise_sd", "seed", "background", "draw_board",
-               "realism"});
+               "realism", "bodies"});
+    if (const YAML::Node b = r["bodies"]) {
+      const std::string name = text(b, file, "render.bodies");
+      s.render.bodies.clear();
+      if (name != "none") {
+        const fs::path p = relative_to(file, name);
+        PMCAL_THROW_UNLESS(fs::is_regular_file(p), InputError,
+                           "{}: field 'render.bodies': no file '{}' (or 'none')", where(file, b),
+                           p.string());
+        s.render.bodies = read_bodies(p);
+      }
+    }
     if (const YAML::Node m = r["realism"]) {
       try {
         s.render.realism = parse_realism(text(m, file, "render.realism"));
@@ -362,6 +432,17 @@ SceneFile parse_scene(const YAML::Node& doc, const fs::path& file,
   });
 }
 
+std::vector<Body> read_bodies(const fs::path& file) {
+  const YAML::Node doc = load_yaml(file);
+  PMCAL_THROW_UNLESS(doc.IsMap() && doc["bodies"] && doc["bodies"].IsSequence(), InputError,
+                     "{}: a bodies file must be a map with a list 'bodies'", file.string());
+  check_map(doc, file, "", {"bodies"});
+  std::vector<Body> bodies;
+  for (std::size_t k = 0; k < doc["bodies"].size(); ++k)
+    bodies.push_back(body(doc["bodies"][k], file, fmt::format("bodies[{}]", k)));
+  return bodies;
+}
+
 SceneFile read_scene(const fs::path& file, const PluginLoader& loader) {
   return parse_scene(load_yaml(file), file, {}, loader);
 }
@@ -381,6 +462,8 @@ SceneFile default_scene(const std::string& mechanism, const PluginLoader& loader
   PMCAL_THROW_UNLESS(s.mechanism == mechanism, InputError,
                      "{}: the built-in scene of mechanism '{}' names mechanism '{}'",
                      file->string(), mechanism, s.mechanism);
+  if (const auto bodies = mechanism_data_file(loader, mechanism, kBodiesFile))
+    if (s.render.bodies.empty()) s.render.bodies = read_bodies(*bodies);
   return s;
 }
 

@@ -47,6 +47,10 @@ SceneFile read_scene(const std::filesystem::path& file, const PluginLoader& load
 /// file looked for when the mechanism ships none.
 SceneFile default_scene(const std::string& mechanism, const PluginLoader& loader = PluginLoader());
 
+/// The robot's bodies of a bodies file (a package's bodies.yaml, docs/rendering.md),
+/// drawn by the realism presets. InputError naming the file and the entry.
+std::vector<Body> read_bodies(const std::filesystem::path& file);
+
 /// X_BC of a camera at `position` looking at `target`, image up (-y_C) along the part
 /// of `up` orthogonal to the view. InputError (prefixed by `where`) if degenerate.
 Eigen::Isometry3d look_at_pose(const Eigen::Vector3d& position, const Eigen::Vector3d& target,

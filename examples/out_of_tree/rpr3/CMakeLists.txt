@@ -12,5 +12,5 @@ find_package(pmcal REQUIRED)
 # laid out like an install and pmcal finds the package data beside the plugin there too.
 pmcal_add_plugin(mechanism rpr3 SOURCES rpr3.cpp
                  OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${PMCAL_PLUGIN_SUBDIR})
-# Its built-in scene and default experiment: <prefix>/share/pmcal/mechanisms/rpr3/.
-pmcal_add_mechanism_data(rpr3 FILES package/scene.yaml package/experiment.yaml)
+# Its built-in scene, default experiment and bodies (drawn by the realism presets): <prefix>/share/pmcal/mechanisms/rpr3/.
+pmcal_add_mechanism_data(rpr3 FILES package/scene.yaml package/experiment.yaml package/bodies.yaml)

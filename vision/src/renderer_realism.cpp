@@ -259,6 +259,7 @@ Look draw_look(const RenderOptions& options, const Eigen::Vector3d& up_C, double
   look.shot_gain = strong ? u(0.05, 0.08) : u(0.015, 0.03);
   look.gamma = strong ? u(0.8, 1.25) : u(0.9, 1.1);
   look.jpeg_quality = strong ? static_cast<int>(u(70, 86)) : 92;
+  if (!options.jpeg) look.jpeg_quality = 0;
   return look;
 }
 
@@ -291,6 +292,7 @@ void draw_realistic(const CameraModel& camera, const BoardSpec& board,
   const BoardDrawing bd = board_drawing(camera, board, options, out.X_CT);
   const World world(cylinders, solids, bd.plate);
   const Look look = draw_look(options, up_C, bd.plate ? bd.plate->t.z() : 2.0);
+  out.light_C = look.light_C;
 
   // Footprints, and the rods' image directions for the clutter.
   const double f = std::max(camera.K(0, 0), camera.K(1, 1));

@@ -53,6 +53,7 @@ struct RenderOptions {
   bool draw_board = true;
   Realism realism = Realism::kPlain;  ///< plain draws exactly what it always drew
   std::vector<Body> bodies;  ///< the mechanism's bodies (bodies.yaml), drawn by lab and workshop
+  bool jpeg = true;          ///< lab and workshop: apply the preset's JPEG compression
 };
 
 /// What a scene is made of.
@@ -83,6 +84,8 @@ struct Rendering {
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Vector2d> corner_pixels;  ///< true pixel of each BoardSpec::corners()
   std::vector<RodTruth> rods;                  ///< in MechanismModel::legs() order
+  /// lab and workshop: unit direction toward the (directional) light, in C; zero for plain.
+  Eigen::Vector3d light_C = Eigen::Vector3d::Zero();
 };
 
 /// Renders the scene. The end-effector pose is DKM(xi, q); WorkspaceError if q is outside.

@@ -3,7 +3,8 @@
 // board observer (detection + PnP + covariance) with the camera pose known (the board
 // looked for where the model predicts it) and without (the whole frame searched), the
 // legs observer (all eight rods), and rejecting a frame without a board: the scene
-// without it, uniform noise, a uniform grey.
+// without it, uniform noise, a uniform grey; rendering a frame at each realism preset
+// on one thread (BM_RenderPreset).
 //
 //   build/bench/bench_vision --benchmark_min_time=0.5
 //   (one core: taskset -c 0 build/bench/bench_vision)
@@ -105,6 +106,33 @@ BENCHMARK(BM_LegsObserver)->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillise
 BENCHMARK(BM_RejectFrameWithoutBoard)->Apply(board_args);
 BENCHMARK(BM_RejectNoiseFrame)->Apply(board_args);
 BENCHMARK(BM_RejectUniformFrame)->Apply(board_args);
+
+/// Rendering one frame of the I4's built-in scene (its bodies, supersampling 4, the
+/// default pose) at realism state.range(0) = plain, lab, workshop, on one thread.
+void BM_RenderPreset(benchmark::State& state) {
+  const pmcal::SceneFile file = pmcal::default_scene("i4");
+  pmcal::Scene scene;
+  scene.model = &kModel;
+  scene.xi = kModel.nominal().values();
+  Eigen::VectorXd X(4);
+  X << 0.75, 0.0, -0.6, 0.0;
+  scene.q = kModel.ikm(scene.xi, X);
+  scene.setup.X_CB = file.X_BC.inverse();
+  scene.setup.X_ET = file.X_ET;
+  scene.camera = file.camera;
+  scene.board = file.board;
+  pmcal::RenderOptions options = file.render;
+  options.realism = static_cast<pmcal::Realism>(state.range(0));
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  for (auto _ : state) {
+    options.seed += 1;  // each frame its own draw of the preset's effects
+    benchmark::DoNotOptimize(pmcal::render(scene, options));
+  }
+  cv::setNumThreads(threads);
+  state.SetLabel(pmcal::realism_name(options.realism));
+}
+BENCHMARK(BM_RenderPreset)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

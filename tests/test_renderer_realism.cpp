@@ -133,7 +133,8 @@ TEST_CASE("realism: a box above the board casts its shadow where the light proje
   const Eigen::Isometry3d X_BC = scene.setup.X_CB.inverse();
   const Eigen::Vector2d centre_T = scene.board.top_left_T() + 0.5 * scene.board.size();
   const Eigen::Vector3d up_C = -bare.X_CT.linear().col(2);
-  const Eigen::Vector3d P_C = bare.X_CT * Eigen::Vector3d(centre_T.x(), centre_T.y(), 0.0) + 0.2 * up_C;
+  const Eigen::Vector3d P_C =
+      bare.X_CT * Eigen::Vector3d(centre_T.x(), centre_T.y(), 0.0) + 0.2 * up_C;
   Eigen::Isometry3d X_CS = frame_along(P_C, up_C);
   const Eigen::Vector3d size(0.08, 0.08, 0.004);
   o.bodies = {box(X_BC * X_CS, size)};
@@ -161,7 +162,8 @@ TEST_CASE("realism: a box above the board casts its shadow where the light proje
   int in_n = 0, out_n = 0;
   for (int y = 0; y < scene.camera.height; ++y)
     for (int x = 0; x < scene.camera.width; ++x) {
-      if (cv::pointPolygonTest(box_hull, cv::Point2f(x, y), true) > -3.0) continue;  // the box itself
+      if (cv::pointPolygonTest(box_hull, cv::Point2f(x, y), true) > -3.0)
+        continue;  // the box itself
       const Eigen::Vector2d nrm = scene.camera.normalised(Eigen::Vector2d(x, y));
       const Eigen::Vector3d d_T = X_TC.linear() * Eigen::Vector3d(nrm.x(), nrm.y(), 1.0);
       const Eigen::Vector3d o_T = X_TC.translation();
@@ -176,7 +178,8 @@ TEST_CASE("realism: a box above the board casts its shadow where the light proje
       if (inside > 0.005) in_sum += diff, ++in_n;
       if (inside < -0.01) out_sum += std::abs(diff), ++out_n;
     }
-  INFO("light_T " << L_T.transpose() << ", " << in_n << " px in the shadow, " << out_n << " outside");
+  INFO("light_T " << L_T.transpose() << ", " << in_n << " px in the shadow, " << out_n
+                  << " outside");
   REQUIRE(in_n > 200);
   REQUIRE(out_n > 2000);
   CHECK(in_sum / in_n > 20.0);   // darker in the shadow: the direct light is gone

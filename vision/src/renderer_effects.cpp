@@ -1,6 +1,11 @@
 // The realism presets' background clutter and their lens and sensor effects
 // (renderer_internal.hpp, docs/rendering.md).
+#include <fmt/format.h>
+
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -11,6 +16,8 @@
 namespace pmcal::render_detail {
 
 namespace {
+
+constexpr const char* kPhotographDir = "/usr/share/doc/opencv-doc/examples/data";
 
 struct Random {
   std::mt19937_64 rng;
@@ -24,6 +31,52 @@ cv::Point2f point(const Eigen::Vector2d& p) {
   return {static_cast<float>(p.x()), static_cast<float>(p.y())};
 }
 
+/// Debian's opencv-doc sample photographs (grey), sorted by name, loaded once; empty (and
+/// said once on stderr) when the package is not installed.
+const std::vector<cv::Mat>& photographs() {
+  static std::once_flag once;
+  static std::vector<cv::Mat> photos;
+  std::call_once(once, [] {
+    namespace fs = std::filesystem;
+    const fs::path dir = kPhotographDir;
+    std::vector<fs::path> files;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".jpg") files.push_back(it->path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+      if (!img.empty() && img.cols >= 200 && img.rows >= 150) photos.push_back(img);
+    }
+    if (photos.empty())
+      fmt::print(stderr,
+                 "pmcal render: no photographs in {} (Debian package opencv-doc): realism "
+                 "backgrounds are procedural only\n",
+                 dir.string());
+  });
+  return photos;
+}
+
+/// A photograph, cropped and scaled at random to w x h, its grey levels mapped to the
+/// background mean and the clutter contrast.
+cv::Mat photograph(const cv::Mat& photo, int w, int h, const Look& look, Random& r) {
+  const double scale =
+      std::max(static_cast<double>(w) / photo.cols, static_cast<double>(h) / photo.rows) *
+      r.uniform(1.0, 1.6);
+  cv::Mat big;
+  cv::resize(photo, big, cv::Size(), scale, scale, cv::INTER_LINEAR);
+  if (r.uniform() < 0.5) cv::flip(big, big, 1);
+  const int x0 = static_cast<int>(r.uniform(0, big.cols - w)),
+            y0 = static_cast<int>(r.uniform(0, big.rows - h));
+  cv::Mat crop;
+  big(cv::Rect(std::clamp(x0, 0, big.cols - w), std::clamp(y0, 0, big.rows - h), w, h))
+      .convertTo(crop, CV_32FC1);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(crop, mean, sd);
+  crop = (crop - mean[0]) * (0.8 * look.clutter_contrast / std::max(1.0, sd[0])) + look.background;
+  return crop;
+}
+
 }  // namespace
 
 cv::Mat clutter_background(const CameraModel& camera, const Look& look,
@@ -34,14 +87,16 @@ cv::Mat clutter_background(const CameraModel& camera, const Look& look,
   Random r(look.seed ^ 0x6a09e667f3bcc909ULL);
   cv::Mat img(h, w, CV_8UC1, cv::Scalar(std::clamp(look.background, 0.0, 255.0)));
   const auto grey = [&] {
-    return cv::Scalar(std::clamp(look.background + r.uniform(-1, 1) * look.clutter_contrast, 0.0, 255.0));
+    return cv::Scalar(
+        std::clamp(look.background + r.uniform(-1, 1) * look.clutter_contrast, 0.0, 255.0));
   };
   const double diag = std::hypot(w, h);
   // Boxes: filled rotated rectangles (shelves, crates, cabinets), some outlined.
   for (int k = 0; k < look.clutter_boxes; ++k) {
-    const cv::RotatedRect box(cv::Point2f(r.uniform(0, w), r.uniform(0, h)),
-                              cv::Size2f(r.uniform(0.03, 0.3) * w, r.uniform(0.03, 0.3) * h),
-                              static_cast<float>(r.uniform(-20, 20) + (r.uniform() < 0.5 ? 0 : 90)));
+    const cv::RotatedRect box(
+        cv::Point2f(r.uniform(0, w), r.uniform(0, h)),
+        cv::Size2f(r.uniform(0.03, 0.3) * w, r.uniform(0.03, 0.3) * h),
+        static_cast<float>(r.uniform(-20, 20) + (r.uniform() < 0.5 ? 0 : 90)));
     cv::Point2f c[4];
     box.points(c);
     std::vector<cv::Point> poly(c, c + 4);
@@ -80,9 +135,20 @@ cv::Mat clutter_background(const CameraModel& camera, const Look& look,
   cv::Mat out;
   img.convertTo(img, CV_32FC1);
   cv::resize(img, out, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+  // Or, with probability look.photo_chance, a photograph under half of the clutter.
+  if (r.uniform() < look.photo_chance) {
+    const std::vector<cv::Mat>& photos = photographs();
+    if (!photos.empty()) {
+      const cv::Mat& photo =
+          photos[static_cast<std::size_t>(r.uniform(0, photos.size())) % photos.size()];
+      const cv::Mat p = photograph(photo, camera.width, camera.height, look, r);
+      out = p + 0.5 * (out - look.background);  // the photograph, the clutter at half contrast
+    }
+  }
   // Fine texture (concrete, dust), a little below the sensor noise.
   cv::Mat grain(out.size(), CV_32FC1);
-  cv::RNG(look.seed ^ 0xbb67ae8584caa73bULL).fill(grain, cv::RNG::NORMAL, 0.0, 0.15 * look.clutter_contrast / 10.0);
+  cv::RNG(look.seed ^ 0xbb67ae8584caa73bULL)
+      .fill(grain, cv::RNG::NORMAL, 0.0, 0.15 * look.clutter_contrast / 10.0);
   cv::GaussianBlur(grain, grain, cv::Size(0, 0), 1.5);
   return out + grain;
 }
@@ -180,8 +246,9 @@ cv::Mat optics_and_sensor(const cv::Mat& radiance, const cv::Mat& depth, const L
   img.convertTo(out, CV_8UC1);
   if (look.jpeg_quality > 0) {
     std::vector<std::uint8_t> bytes;
-    PMCAL_THROW_UNLESS(cv::imencode(".jpg", out, bytes, {cv::IMWRITE_JPEG_QUALITY, look.jpeg_quality}),
-                       NumericalError, "render: JPEG encoding at quality {} failed", look.jpeg_quality);
+    PMCAL_THROW_UNLESS(
+        cv::imencode(".jpg", out, bytes, {cv::IMWRITE_JPEG_QUALITY, look.jpeg_quality}),
+        NumericalError, "render: JPEG encoding at quality {} failed", look.jpeg_quality);
     cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
     PMCAL_THROW_UNLESS(!decoded.empty() && decoded.size() == out.size(), NumericalError,
                        "render: JPEG decoding failed");

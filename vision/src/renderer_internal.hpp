@@ -152,6 +152,7 @@ struct Look {
   // Background clutter.
   double background = 70.0, clutter_contrast = 25.0;
   int clutter_boxes = 10, clutter_lines = 10, clutter_stripes = 2, clutter_rod_lines = 0;
+  double photo_chance = 0.0;  ///< of a photograph (opencv-doc) under the clutter
   // Optics and sensor.
   double vignetting = 0.1, gradient = 0.1, gradient_angle = 0.0;
   double defocus_px = 0.5, focus_depth = 2.0;  ///< blur sigma at infinite depth, in focus at

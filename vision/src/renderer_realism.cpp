@@ -20,9 +20,12 @@ Realism parse_realism(const std::string& name) {
 
 const char* realism_name(Realism realism) {
   switch (realism) {
-    case Realism::kPlain: return "plain";
-    case Realism::kLab: return "lab";
-    case Realism::kWorkshop: return "workshop";
+    case Realism::kPlain:
+      return "plain";
+    case Realism::kLab:
+      return "lab";
+    case Realism::kWorkshop:
+      return "workshop";
   }
   return "?";
 }
@@ -31,7 +34,7 @@ namespace render_detail {
 
 namespace {
 
-constexpr double kFar = 4.0;       // m: depth given to the background (defocus)
+constexpr double kFar = 4.0;          // m: depth given to the background (defocus)
 constexpr double kShadowBias = 1e-5;  // m: shadow rays start this far off the surface
 
 double uniform(std::mt19937_64& rng, double lo, double hi) {
@@ -82,8 +85,8 @@ double intersect(const Plate& p, const Eigen::Vector3d& o, const Eigen::Vector3d
 }
 
 /// Bounding sphere test: can the ray o + t d (t in (0, t_max)) come within `radius` of c?
-bool near(const Eigen::Vector3d& c, double radius, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-          double t_max) {
+bool near(const Eigen::Vector3d& c, double radius, const Eigen::Vector3d& o,
+          const Eigen::Vector3d& d, double t_max) {
   const Eigen::Vector3d oc = c - o;
   const double t = std::clamp(oc.dot(d) / d.squaredNorm(), 0.0, t_max);
   return (oc - t * d).squaredNorm() <= radius * radius;
@@ -107,9 +110,8 @@ struct World {
     }
     for (const Solid& b : solids) {
       solid_centre.push_back(b.X_CS.translation());
-      solid_radius.push_back(b.shape == Body::Shape::kBox
-                                 ? b.half.norm()
-                                 : std::hypot(b.half.x(), b.half.z()));
+      solid_radius.push_back(b.shape == Body::Shape::kBox ? b.half.norm()
+                                                          : std::hypot(b.half.x(), b.half.z()));
     }
     if (plate) {
       const Eigen::Vector2d mid = 0.5 * (plate->lo + plate->hi);
@@ -119,7 +121,8 @@ struct World {
   }
 
   /// Does anything (but rod `skip_rod`) meet the segment o + t d, t in (0, t_max)?
-  bool blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int skip_rod = -1) const {
+  bool blocked(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
+               int skip_rod = -1) const {
     for (std::size_t k = 0; k < rods.size(); ++k)
       if (static_cast<int>(k) != skip_rod && near(rod_centre[k], rod_radius[k], o, d, t_max) &&
           intersect(rods[k], o, d, nullptr) < t_max)
@@ -146,7 +149,8 @@ double shade(double albedo, double specular, double shininess, double limb, cons
     const double nl = n.dot(look.light_C);
     if (nl > 0.0) {
       const Eigen::Vector3d h = (look.light_C + v).normalized();
-      value += look.light * (albedo * nl + 255.0 * specular * std::pow(std::max(0.0, n.dot(h)), shininess));
+      value += look.light *
+               (albedo * nl + 255.0 * specular * std::pow(std::max(0.0, n.dot(h)), shininess));
     }
   }
   return value * (limb > 0.0 ? std::pow(nv, limb) : 1.0);
@@ -172,7 +176,8 @@ BoardDrawing board_drawing(const CameraModel& camera, const BoardSpec& board,
   if (p.facing) {
     const double f = std::max(camera.K(0, 0), camera.K(1, 1));
     const double z_min = std::max(0.05, p.t.z() - 0.5 * board.size().norm());
-    double ppm = std::clamp(f * options.supersampling / z_min, 500.0, 4096.0 / board.size().maxCoeff());
+    double ppm =
+        std::clamp(f * options.supersampling / z_min, 500.0, 4096.0 / board.size().maxCoeff());
     ppm = std::max(1.0, std::ceil(board.square * ppm)) / board.square;
     b.ppm = ppm;
     b.texture = board_image(board, ppm);
@@ -183,7 +188,8 @@ BoardDrawing board_drawing(const CameraModel& camera, const BoardSpec& board,
 }
 
 /// Row footprints: rods from their axes, bodies from their corners, the board from its outline.
-Footprint footprint(const CameraModel& camera, const std::vector<Eigen::Vector3d>& points, double margin) {
+Footprint footprint(const CameraModel& camera, const std::vector<Eigen::Vector3d>& points,
+                    double margin) {
   Footprint fp(camera.height);
   for (const Eigen::Vector3d& p : points)
     if (p.z() <= kMinDepth) {
@@ -206,14 +212,68 @@ Footprint footprint(const CameraModel& camera, const std::vector<Eigen::Vector3d
 
 std::vector<Eigen::Vector3d> corners(const Solid& s) {
   std::vector<Eigen::Vector3d> c;
-  const Eigen::Vector3d h = s.shape == Body::Shape::kBox
-                                ? s.half
-                                : Eigen::Vector3d(s.half.x(), s.half.x(), s.half.z());
+  const Eigen::Vector3d h =
+      s.shape == Body::Shape::kBox ? s.half : Eigen::Vector3d(s.half.x(), s.half.x(), s.half.z());
   for (int k = 0; k < 8; ++k)
     c.push_back(s.X_CS * Eigen::Vector3d((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(),
                                          (k & 4) ? h.z() : -h.z()));
   return c;
 }
+
+/// One primary ray: the nearest of the candidate objects (indices as in the footprints:
+/// rods, then bodies, then the board), shaded under the light with its shadow ray.
+struct Tracer {
+  const std::vector<Cylinder>& cylinders;
+  const std::vector<Solid>& solids;
+  const BoardDrawing& bd;
+  const World& world;
+  const Look& look;
+
+  /// False when the ray meets none of them; else its radiance and depth.
+  bool trace(const Eigen::Vector3d& d, const std::vector<int>& cand, double* value,
+             double* depth) const {
+    const int n_rods = static_cast<int>(cylinders.size()),
+              n_solids = static_cast<int>(solids.size());
+    double t_best = kInf;
+    int what = -1;  // the object hit
+    Eigen::Vector3d n, nk;
+    Eigen::Vector2d p_T;
+    for (const int k : cand) {
+      double t = kInf;
+      if (k < n_rods)
+        t = render_detail::intersect(cylinders[k], d, &nk);
+      else if (k < n_rods + n_solids)
+        t = intersect(solids[k - n_rods], Eigen::Vector3d::Zero(), d, &nk);
+      else
+        t = render_detail::intersect(*bd.plate, d, &p_T), nk = bd.plate->R.col(2);
+      if (t < t_best) t_best = t, what = k, n = nk;
+    }
+    if (what < 0) return false;
+    const Eigen::Vector3d p = t_best * d;
+    const Eigen::Vector3d n_out = n.dot(d) < 0.0 ? n : Eigen::Vector3d(-n);
+    const bool lit =
+        n_out.dot(look.light_C) > 0.0 &&
+        !world.blocked(p + kShadowBias * n_out, look.light_C, kInf, what < n_rods ? what : -1);
+    double v;
+    if (what < n_rods) {
+      v = shade(look.rod_albedo, look.rod_specular, look.rod_shininess, look.rod_limb, look, n, d,
+                lit);
+    } else if (what < n_rods + n_solids) {
+      v = shade(solids[what - n_rods].albedo, look.body_specular, 10.0, 0.0, look, n, d, lit);
+    } else if (bd.plate->facing) {
+      const double texel = bilinear(bd.texture, (p_T.x() - bd.plate->lo.x()) * bd.ppm - 0.5,
+                                    (p_T.y() - bd.plate->lo.y()) * bd.ppm - 0.5) /
+                           255.0;
+      v = shade(look.board_black + texel * (look.board_white - look.board_black),
+                look.board_specular, look.board_shininess, 0.0, look, n, d, lit);
+    } else {
+      v = shade(95.0, 0.0, 1.0, 0.0, look, n, d, lit);
+    }
+    *value = v;
+    *depth = p.z();
+    return true;
+  }
+};
 
 }  // namespace
 
@@ -226,9 +286,9 @@ Look draw_look(const RenderOptions& options, const Eigen::Vector3d& up_C, double
   // The light: from above (up_C), tilted by a random angle toward a random azimuth.
   const Eigen::Vector3d e1 = up_C.unitOrthogonal(), e2 = up_C.cross(e1);
   const double tilt = strong ? u(0.0, 0.5) : u(0.25, 0.6), azimuth = u(0.0, 2.0 * M_PI);
-  look.light_C = (std::cos(tilt) * up_C +
-                  std::sin(tilt) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2))
-                     .normalized();
+  look.light_C =
+      (std::cos(tilt) * up_C + std::sin(tilt) * (std::cos(azimuth) * e1 + std::sin(azimuth) * e2))
+          .normalized();
   look.ambient = strong ? u(0.08, 0.18) : u(0.25, 0.35);
   // Exposure: a white surface facing the light reaches about 0.85 to 1 of full scale.
   look.light = strong ? u(0.85, 1.1) : u(0.8, 1.0);
@@ -248,6 +308,7 @@ Look draw_look(const RenderOptions& options, const Eigen::Vector3d& up_C, double
   look.clutter_lines = strong ? 30 : 8;
   look.clutter_stripes = strong ? 6 : 2;
   look.clutter_rod_lines = strong ? 8 : 2;
+  look.photo_chance = strong ? 0.7 : 0.3;
   look.vignetting = strong ? u(0.25, 0.4) : u(0.1, 0.2);
   look.gradient = strong ? u(0.15, 0.3) : u(0.05, 0.12);
   look.gradient_angle = u(0.0, 2.0 * M_PI);
@@ -279,7 +340,8 @@ std::vector<Solid> place_bodies(const std::vector<Body>& bodies, const Eigen::Is
     s.shape = b.shape;
     s.X_CS = X_CF * b.X_FS;
     s.half = 0.5 * b.size;
-    if (b.shape == Body::Shape::kCylinder) s.half = Eigen::Vector3d(0.5 * b.size.x(), 0.5 * b.size.x(), 0.5 * b.size.z());
+    if (b.shape == Body::Shape::kCylinder)
+      s.half = Eigen::Vector3d(0.5 * b.size.x(), 0.5 * b.size.x(), 0.5 * b.size.z());
     s.albedo = b.albedo;
     solids.push_back(s);
   }
@@ -319,15 +381,15 @@ void draw_realistic(const CameraModel& camera, const BoardSpec& board,
   if (bd.plate) {
     const Plate& p = *bd.plate;
     std::vector<Eigen::Vector3d> c;
-    for (const Eigen::Vector2d q : {p.lo, Eigen::Vector2d(p.hi.x(), p.lo.y()), p.hi, Eigen::Vector2d(p.lo.x(), p.hi.y())})
+    for (const Eigen::Vector2d q :
+         {p.lo, Eigen::Vector2d(p.hi.x(), p.lo.y()), p.hi, Eigen::Vector2d(p.lo.x(), p.hi.y())})
       c.push_back(p.R * Eigen::Vector3d(q.x(), q.y(), 0.0) + p.t);
     fps.push_back(footprint(camera, c, 3.0));
   }
-  const int n_rods = static_cast<int>(cylinders.size()), n_solids = static_cast<int>(solids.size());
-
   cv::Mat radiance = clutter_background(camera, look, rod_dirs);
   cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(kFar));
   const int ss = options.supersampling;
+  const Tracer tracer{cylinders, solids, bd, world, look};
   cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& range) {
     std::vector<int> cand;
     for (int y = range.start; y < range.end; ++y) {
@@ -341,46 +403,12 @@ void draw_realistic(const CameraModel& camera, const BoardSpec& board,
         double sum = 0.0, zsum = 0.0;
         for (int j = 0; j < ss; ++j)
           for (int i = 0; i < ss; ++i) {
-            const Eigen::Vector3d d = ray(camera, x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss);
-            double t_best = kInf;
-            int what = -1;  // object index as in fps
-            Eigen::Vector3d n, nk;
-            Eigen::Vector2d p_T;
-            for (const int k : cand) {
-              double t = kInf;
-              if (k < n_rods)
-                t = render_detail::intersect(cylinders[k], d, &nk);
-              else if (k < n_rods + n_solids)
-                t = intersect(solids[k - n_rods], Eigen::Vector3d::Zero(), d, &nk);
-              else
-                t = render_detail::intersect(*bd.plate, d, &p_T), nk = bd.plate->R.col(2);
-              if (t < t_best) t_best = t, what = k, n = nk;
-            }
-            if (what < 0) {
-              sum += row[x];
-              zsum += kFar;
-              continue;
-            }
-            const Eigen::Vector3d p = t_best * d;
-            const Eigen::Vector3d n_out = n.dot(d) < 0.0 ? n : Eigen::Vector3d(-n);
-            const bool lit = n_out.dot(look.light_C) > 0.0 &&
-                             !world.blocked(p + kShadowBias * n_out, look.light_C, kInf,
-                                            what < n_rods ? what : -1);
-            double v;
-            if (what < n_rods) {
-              v = shade(look.rod_albedo, look.rod_specular, look.rod_shininess, look.rod_limb, look, n, d, lit);
-            } else if (what < n_rods + n_solids) {
-              v = shade(solids[what - n_rods].albedo, look.body_specular, 10.0, 0.0, look, n, d, lit);
-            } else if (bd.plate->facing) {
-              const double texel = bilinear(bd.texture, (p_T.x() - bd.plate->lo.x()) * bd.ppm - 0.5,
-                                            (p_T.y() - bd.plate->lo.y()) * bd.ppm - 0.5) / 255.0;
-              v = shade(look.board_black + texel * (look.board_white - look.board_black),
-                        look.board_specular, look.board_shininess, 0.0, look, n, d, lit);
-            } else {
-              v = shade(95.0, 0.0, 1.0, 0.0, look, n, d, lit);
-            }
+            const Eigen::Vector3d d =
+                ray(camera, x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss);
+            double v = row[x], z = kFar;
+            tracer.trace(d, cand, &v, &z);
             sum += v;
-            zsum += p.z();
+            zsum += z;
           }
         row[x] = static_cast<float>(sum / (ss * ss));
         zrow[x] = static_cast<float>(zsum / (ss * ss));
@@ -396,7 +424,8 @@ void draw_realistic(const CameraModel& camera, const BoardSpec& board,
     for (int s = 0; s < kVisibilitySamples; ++s) {
       const Eigen::Vector3d p =
           cylinders[k].A + (cylinders[k].L * (s + 0.5) / kVisibilitySamples) * cylinders[k].u;
-      const std::optional<Eigen::Vector2d> px = p.z() > kMinDepth ? camera.project(p) : std::nullopt;
+      const std::optional<Eigen::Vector2d> px =
+          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
       if (!px || px->x() < -0.5 || px->y() < -0.5 || px->x() > camera.width - 0.5 ||
           px->y() > camera.height - 0.5)
         continue;

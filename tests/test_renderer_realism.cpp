@@ -217,3 +217,15 @@ TEST_CASE("realism: names parse, others are refused") {
   CHECK_THROWS_AS(parse_realism("photo"), InputError);
   CHECK(std::string(realism_name(Realism::kWorkshop)) == "workshop");
 }
+
+TEST_CASE("realism in scene files: render.realism, the package's bodies, render.bodies: none") {
+  const SceneFile plain = parse_scene(YAML::Load("mechanism: i4\n"), "s.yaml");
+  CHECK(plain.render.realism == Realism::kPlain);
+  CHECK(plain.render.bodies.size() == 10);  // mechanisms/i4/bodies.yaml
+  const SceneFile w = parse_scene(YAML::Load("mechanism: i4\nrender: {realism: workshop, bodies: none}\n"),
+                                  "s.yaml");
+  CHECK(w.render.realism == Realism::kWorkshop);
+  CHECK(w.render.bodies.empty());
+  CHECK_THROWS_WITH(parse_scene(YAML::Load("mechanism: i4\nrender: {realism: photo}\n"), "s.yaml"),
+                    Catch::Contains("render.realism") && Catch::Contains("photo"));
+}

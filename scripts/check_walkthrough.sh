@@ -25,14 +25,14 @@ run() {  # run a step quietly; on failure show its output
 python3 -c 'import json' 2>/dev/null || fail "python3 is needed to read the results"
 
 # Steps 1-3: the package, out of tree, built against the installed pmcal and installed to
-# a prefix of its own: the plugin and its data (scene.yaml, experiment.yaml).
+# a prefix of its own: the plugin and its data (scene.yaml, experiment.yaml, bodies.yaml).
 cp -r "$source_dir" "$work/rpr3"
 run cmake -S "$work/rpr3" -B "$work/rpr3/build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release
 run cmake --build "$work/rpr3/build" -j2
 run cmake --install "$work/rpr3/build" --prefix "$work/rpr3-prefix"
 plugin_dir=$(find "$work/rpr3-prefix" -name pmcal_mechanism_rpr3.so -printf '%h\n' -quit)
 [[ -n "$plugin_dir" ]] || fail "the install made no pmcal_mechanism_rpr3.so"
-for f in scene.yaml experiment.yaml; do
+for f in scene.yaml experiment.yaml bodies.yaml; do
   [[ -f "$work/rpr3-prefix/share/pmcal/mechanisms/rpr3/$f" ]] ||
     fail "the install put no share/pmcal/mechanisms/rpr3/$f"
 done

@@ -257,6 +257,7 @@ Rendering povray_truth(const Scene& scene, const RenderOptions& options) {
   truth_only.supersampling = 1;
   truth_only.blur_sigma_px = 0.0;
   truth_only.noise_sd = 0.0;
+  truth_only.realism = Realism::kPlain;  // no bodies: the POV-Ray scene has none to hide rods
   return render(scene, truth_only);
 }
 

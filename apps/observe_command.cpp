@@ -81,6 +81,7 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
     options.observers = split_names(opt->observers);
     if (!opt->overlay.empty()) options.overlay_dir = opt->overlay;
     options.threads = opt->threads;
+    options.diagnostics_file = opt->dataset / "observe_diagnostics.csv";
 
     const ObserveSummary summary = observe_images(loader, *model, nominal.values(), camera, board,
                                                   *data.image_dir, data.samples, options);
@@ -95,8 +96,8 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
       std::cout << out.dump(2) << '\n';
     } else {
       std::cout << fmt::format(
-          "{}: {} images, {} board poses, {} rod lines; wrote board_poses.csv and "
-          "leg_lines.csv in {}\n",
+          "{}: {} images, {} board poses, {} rod lines; wrote board_poses.csv, "
+          "leg_lines.csv and observe_diagnostics.csv in {}\n",
           model->name(), summary.images, summary.boards, summary.rods, opt->dataset.string());
       if (!summary.missing.empty()) {
         std::cout << fmt::format("not measured ({}):\n", summary.missing.size());

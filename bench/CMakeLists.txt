@@ -15,6 +15,7 @@ foreach(target bench_vision bench_vision_accuracy)
   target_link_libraries(${target} PRIVATE pmcal::vision pmcal::kernel_i4)
   target_compile_definitions(${target} PRIVATE PMCAL_BENCH_PLUGIN_DIR="${PMCAL_PLUGIN_OUTPUT_DIR}")
   add_dependencies(${target} pmcal_observer_board pmcal_observer_legs)
+  add_dependencies(${target} pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 endforeach()
 target_link_libraries(bench_vision PRIVATE benchmark::benchmark)
 

@@ -2,6 +2,10 @@
 // the renderer's ground truth, over sensor noise and optical blur. Run by hand:
 //
 //   build/bench/bench_vision_accuracy [poses per cell, default 8] [board spec]
+//   build/bench/bench_vision_accuracy presets [poses, 10] [seeds, 3] [preset...]
+//
+// The second form: the legs observer per realism preset (plain by default) and mechanism
+// (I4, Gough-Stewart, H4), see presets_table().
 //
 // With a board spec (e.g. the default experiment's charuco:8x6:0.05:0.037) that board
 // takes the scene's, face up on the mast above the end-effector.
@@ -16,10 +20,13 @@
 // the rods measured as directions only (beside a parallel rod) with their chi-square over
 // 2 degrees of freedom; then
 // the rod direction error per rod and per leg at noise 1 and blur 0.7 px.
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "i4_kernel.hpp"
@@ -27,7 +34,143 @@
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
 
+namespace {
+
+/// The render options of realism preset `name` on top of the scene's.
+pmcal::RenderOptions with_preset(pmcal::RenderOptions o, const std::string& name) {
+  if (name != "plain") {
+    std::fprintf(stderr, "unknown realism preset '%s'\n", name.c_str());
+    std::exit(2);
+  }
+  return o;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+/// Per realism preset and mechanism (its built-in scene, random poses in its workspace box,
+/// the camera pose and nominal geometry exact): fraction of the visible rods measured,
+/// rod direction error (mrad RMS and median), line position error (mm RMS), chi-square per
+/// dof of the lines (4) and directions only (2) under the reported covariance (mean and
+/// median), the fraction of whitened error components beyond 4, the evidence used.
+int presets_table(int poses, int seeds, const std::vector<std::string>& presets) {
+  const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
+  const auto legs = pmcal::load_observer(loader, "legs");
+  std::printf("%-9s %-6s %9s %7s %7s %7s %7s %7s %7s %6s  %s\n", "preset", "mech", "measured",
+              "u_rms", "u_med", "p_mm", "chi2_m", "chi2_md", "dirs", ">4sd", "evidence (vp/limbs/dir)");
+  for (const std::string& preset : presets) {
+    for (const std::string name : {"i4", "gough", "h4"}) {
+      const auto model = loader.load_mechanism(name);
+      const pmcal::SceneFile file = pmcal::default_scene(name, loader);
+      pmcal::Scene scene;
+      scene.model = model.get();
+      scene.xi = model->nominal().values();
+      scene.setup.X_CB = file.X_BC.inverse();
+      scene.setup.X_ET = file.X_ET;
+      scene.camera = file.camera;
+      scene.board = file.board;
+      pmcal::ObserverContext context;
+      context.model = model.get();
+      context.xi = scene.xi;
+      context.camera = scene.camera;
+      context.board = scene.board;
+      context.setup = scene.setup;
+      const pmcal::PoseBox box = model->workspace_box();
+      int visible = 0, measured = 0, lines = 0, dirs = 0, vp = 0, limbs = 0, components = 0,
+          beyond = 0;
+      double u_ss = 0, p_ss = 0;
+      std::vector<double> u_err, chi2_lines, chi2_dirs;
+      for (int seed = 0; seed < seeds; ++seed) {
+        std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(seed));
+        for (int k = 0; k < poses; ++k) {
+          Eigen::VectorXd X = box.lower;
+          for (Eigen::Index i = 0; i < X.size(); ++i)
+            X[i] = box.lower[i] + (box.upper[i] - box.lower[i]) *
+                                      std::uniform_real_distribution<double>(0.2, 0.8)(rng);
+          try {
+            scene.q = model->ikm(scene.xi, X);
+          } catch (const pmcal::Error&) {
+            --k;
+            continue;
+          }
+          pmcal::RenderOptions options = with_preset(file.render, preset);
+          options.seed = 7919 * static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(k);
+          const pmcal::Rendering r = pmcal::render(scene, options);
+          pmcal::Sample sample;
+          sample.image = std::to_string(k);
+          sample.q = scene.q;
+          const pmcal::ObserverReport report = legs->observe(context, r.image, sample, nullptr);
+          for (const pmcal::RodTruth& t : r.rods) visible += t.visible_fraction > 0.5;
+          for (const pmcal::ObjectStatus& o : report.objects) {
+            if (!o.measured) continue;
+            vp += o.evidence.rfind("vanishing_point", 0) == 0;
+            limbs += o.evidence.rfind("limbs", 0) == 0;
+          }
+          for (const auto& obs : sample.rods) {
+            const pmcal::RodTruth& t = r.rods[static_cast<std::size_t>(obs.rod)];
+            measured += t.visible_fraction > 0.5;
+            const double a = std::acos(std::min(1.0, obs.u_C.dot(t.u_C)));
+            u_ss += a * a;
+            u_err.push_back(a);
+            const Eigen::Vector3d e1 = t.u_C.unitOrthogonal(), e2 = t.u_C.cross(e1);
+            const int dof = obs.m_C ? 4 : 2;
+            Eigen::Matrix<double, 4, 6> E = Eigen::Matrix<double, 4, 6>::Zero();
+            E.block<1, 3>(0, 0) = e1.transpose();
+            E.block<1, 3>(1, 0) = e2.transpose();
+            E.block<1, 3>(2, 3) = e1.transpose();
+            E.block<1, 3>(3, 3) = e2.transpose();
+            Eigen::Matrix<double, 6, 1> err;
+            err << obs.u_C - t.u_C, Eigen::Vector3d::Zero();
+            if (obs.m_C) {
+              const Eigen::Vector3d dp = obs.u_C.cross(*obs.m_C) - t.u_C.cross(t.m_C);
+              err.tail<3>() = dp;
+              p_ss += dp.squaredNorm();
+              ++lines;
+            } else {
+              ++dirs;
+            }
+            const Eigen::VectorXd e = (E * err).head(dof);
+            const Eigen::MatrixXd S = (E * pmcal::rod_direction_point_covariance(obs) *
+                                       E.transpose()).topLeftCorner(dof, dof);
+            const Eigen::LLT<Eigen::MatrixXd> llt(S);
+            const Eigen::VectorXd z = llt.matrixL().solve(e);
+            (obs.m_C ? chi2_lines : chi2_dirs).push_back(z.squaredNorm() / dof);
+            for (Eigen::Index i = 0; i < z.size(); ++i) beyond += std::abs(z[i]) > 4.0;
+            components += dof;
+          }
+        }
+      }
+      const auto mean = [](const std::vector<double>& v) {
+        double s = 0;
+        for (double x : v) s += x;
+        return v.empty() ? NAN : s / static_cast<double>(v.size());
+      };
+      const int n = static_cast<int>(u_err.size());
+      std::printf("%-9s %-6s %4.0f%%/%-4d %7.2f %7.2f %7.2f %7.2f %7.2f %7d %5.2f%%  %d/%d/%d\n",
+                  preset.c_str(), name, 100.0 * measured / std::max(1, visible), visible,
+                  n ? 1e3 * std::sqrt(u_ss / n) : NAN, 1e3 * median(u_err),
+                  lines ? 1e3 * std::sqrt(p_ss / lines) : NAN, mean(chi2_lines), median(chi2_lines),
+                  dirs, 100.0 * beyond / std::max(1, components), vp, limbs, dirs);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "presets") {
+    const int poses = argc > 2 ? std::atoi(argv[2]) : 10;
+    const int seeds = argc > 3 ? std::atoi(argv[3]) : 3;
+    std::vector<std::string> presets;
+    for (int i = 4; i < argc; ++i) presets.emplace_back(argv[i]);
+    if (presets.empty()) presets = {"plain"};
+    return presets_table(poses, seeds, presets);
+  }
   const int poses = argc > 1 ? std::atoi(argv[1]) : 8;
   const pmcal::i4::I4Model model;
   pmcal::SceneFile file = pmcal::default_scene("i4");

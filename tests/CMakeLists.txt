@@ -59,6 +59,8 @@ pmcal_add_test(test_camera SOURCES test_camera.cpp LIBS pmcal::vision pmcal::ker
 add_dependencies(test_camera pmcal)
 pmcal_add_test(test_observers SOURCES test_observers.cpp LIBS pmcal::vision pmcal::identification pmcal::kernel_i4)
 add_dependencies(test_observers pmcal pmcal_mechanism_i4 pmcal_observer_board pmcal_observer_legs)
+pmcal_add_test(test_legs_shading SOURCES test_legs_shading.cpp LIBS pmcal::vision pmcal::kernel_i4)
+add_dependencies(test_legs_shading pmcal_observer_legs)
 pmcal_add_test(test_render SOURCES test_render.cpp LIBS pmcal::vision pmcal::kernel_i4 pmcal::kernel_h4
   pmcal::kernel_gough)
 add_dependencies(test_render pmcal pmcal_mechanism_i4)

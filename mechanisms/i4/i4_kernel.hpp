@@ -157,6 +157,8 @@ struct I4Kernel {
   }
 
   static int RodLeg(int rod) { return rod / 2; }
+  /// Rods 2i and 2i+1 are the two sides of leg i's parallelogram: parallel at every pose.
+  static std::vector<std::vector<int>> ParallelRodGroups() { return {{0, 1}, {2, 3}, {4, 5}, {6, 7}}; }
   static double RodRadius(const double* xi, int) { return xi[ROD_RADIUS]; }
 
   /// URDF (docs/urdf.md): four carriages sliding along x_B carry A_i = (q0_i, -+H, 0) at

@@ -121,6 +121,20 @@ std::string image_label(const Sample& s, const std::string& line) {
                                    : fmt::format("image {}: {}", s.image, line);
 }
 
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string diagnostics_row(const Sample& s, const std::string& observer, const ObjectStatus& o) {
+  return fmt::format("{},{},{},{},{},{},{}", csv_field(s.image), observer, csv_field(o.object),
+                     o.measured ? "measured" : "refused", csv_field(o.evidence),
+                     csv_field(o.reason), std::isfinite(o.chi2) ? fmt::format("{:.4g}", o.chi2) : "");
+}
+
 }  // namespace
 
 ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& model,
@@ -169,6 +183,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
   context.board = board;
   context.time_budget_s = options.time_budget_s;
   std::vector<std::vector<std::string>> missing(samples.size());
+  std::vector<std::vector<std::string>> diagnostics(samples.size());  // the last run's rows
   // Runs `observers` on the images `which` (all when it is empty).
   const auto run = [&](const std::vector<std::shared_ptr<const Observer>>& observers,
                        const std::vector<int>& which = {}) {
@@ -179,9 +194,14 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
         const ObserverMeasures measures = observer->measures();
         if (measures.board_pose) samples[k].board.reset();
         if (measures.rod_lines) samples[k].rods.clear();
+        std::erase_if(diagnostics[k], [&](const std::string& row) {
+          return row.rfind(csv_field(samples[k].image) + "," + observer->name() + ",", 0) == 0;
+        });
         const ObserverReport report = observer->observe(
             context, images[k], samples[k], options.overlay_dir ? &overlays[k] : nullptr);
         for (const auto& line : report.missing) missing[k].push_back(image_label(samples[k], line));
+        for (const ObjectStatus& o : report.objects)
+          diagnostics[k].push_back(diagnostics_row(samples[k], observer->name(), o));
       }
     });
   };
@@ -242,6 +262,12 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
     summary.boards += samples[k].board.has_value();
     summary.rods += static_cast<int>(samples[k].rods.size());
     summary.missing.insert(summary.missing.end(), missing[k].begin(), missing[k].end());
+  }
+  if (options.diagnostics_file) {
+    std::string csv = "image,observer,object,status,evidence,reason,chi2\n";
+    for (const auto& rows : diagnostics)
+      for (const auto& row : rows) csv += row + "\n";
+    write_file_atomically(*options.diagnostics_file, csv);
   }
   if (options.overlay_dir) {
     for (int k = 0; k < n; ++k) {

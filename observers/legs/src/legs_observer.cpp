@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,17 +65,139 @@ std::optional<SceneView> predict_scene(const ObserverContext& c, const Sample& s
   return scene;
 }
 
+/// A rod whose two limbs were found: what the axis is assembled from.
+struct Candidate {
+  std::size_t k = 0;
+  LineFit fits[2];
+  Eigen::Matrix4d cov_lines;  ///< of (offset, angle) of limb 1 then limb 2
+  Eigen::Vector3d h_pred[2];
+  double t0 = 0.0, t1 = 0.0, r = 0.0;  ///< searched from A + t0 u to A + t1 u; radius
+  LimbSearch ls;
+  AxisEstimate axis;         ///< from its own limbs (eq. 7)
+  std::string evidence = "limbs";
+  double chi2 = std::numeric_limits<double>::quiet_NaN();
+};
+
+void refuse(ObserverReport& report, std::size_t k, const std::string& reason) {
+  report.missing.push_back(fmt::format("rod {}: {}", k, reason));
+  report.objects.push_back({fmt::format("rod {}", k), false, "", reason});
+}
+
+/// The limb planes of candidate c moved by d = (offset, angle) of limb 1 then limb 2.
+void limb_planes_moved(const Candidate& c, const double* d, Eigen::Vector3d& h1,
+                       Eigen::Vector3d& h2) {
+  h1 = limb_plane_of_line(c.fits[0].n, c.fits[0].centre, d[0], d[1], c.h_pred[0]);
+  h2 = limb_plane_of_line(c.fits[1].n, c.fits[1].centre, d[2], d[3], c.h_pred[1]);
+}
+
+/// The interpretation plane of the axis (through C and the image midline): h1 - h2, as
+/// h1 . p = h2 . p = r on the axis. Shading that moves both limbs inwards alike leaves it.
+Eigen::Vector3d midline_plane(const Eigen::Vector3d& h1, const Eigen::Vector3d& h2) {
+  return (h1 - h2).normalized();
+}
+
+/// Rods declared parallel (MechanismModel::parallel_rod_groups) whose limbs were all found:
+/// their midline planes meet along the common direction u (the vanishing point of their
+/// image axes), over the rods' spacing instead of one rod's width. Where its covariance is
+/// smaller than the rod's own (eq. 7), the rod takes it, the axis point p kept in the
+/// rod's midline plane at the range its width gives. The rods then share u's error: its
+/// covariance is doubled in each, so that a consumer taking them as independent counts
+/// that information once. chi2: the rods' own directions against u, per dof.
+void vanishing_point(std::vector<Candidate*> group, double f) {
+  const std::size_t n = group.size();
+  const auto solve = [&](const Eigen::VectorXd& d, Eigen::Vector3d& u,
+                         std::vector<Eigen::Vector3d>& p) {
+    std::vector<Eigen::Vector3d> planes(n);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    for (std::size_t a = 0; a < n; ++a) {
+      Eigen::Vector3d h1, h2;
+      limb_planes_moved(*group[a], d.data() + 4 * a, h1, h2);
+      planes[a] = midline_plane(h1, h2);
+      S += planes[a] * planes[a].transpose();
+    }
+    u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvectors().col(0);
+    if (u.dot(group[0]->axis.u) < 0) u = -u;
+    p.resize(n);
+    for (std::size_t a = 0; a < n; ++a) {
+      Eigen::Vector3d h1, h2, ua, pa;
+      limb_planes_moved(*group[a], d.data() + 4 * a, h1, h2);
+      // The range from the apparent width (eq. 7's p scaled by r), along the direction
+      // across u in the midline plane.
+      axis_from_limbs(h1, h2, group[a]->r, u, ua, pa);
+      Eigen::Vector3d w = planes[a].cross(u).normalized();
+      if (w.dot(group[a]->axis.p) < 0) w = -w;
+      p[a] = pa.norm() * w;
+    }
+  };
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(4 * static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d.size(), d.size());
+  for (std::size_t a = 0; a < n; ++a) {
+    Eigen::Matrix4d c = group[a]->cov_lines;
+    // The width bias (axis.hpp): both limbs apart together.
+    const Eigen::Vector4d width(1, 0, 1, 0);
+    c += std::pow(kWidthBiasPx / f, 2) * width * width.transpose();
+    const auto at = 4 * static_cast<Eigen::Index>(a);
+    cov.block<4, 4>(at, at) = c;
+  }
+  Eigen::Vector3d u;
+  std::vector<Eigen::Vector3d> p;
+  solve(d, u, p);
+  Eigen::MatrixXd J(6 * static_cast<Eigen::Index>(n), d.size());
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    const double step = 1e-3 * std::sqrt(cov(i, i));
+    Eigen::Vector3d up, um;
+    std::vector<Eigen::Vector3d> pp, pm;
+    d[i] = step;
+    solve(d, up, pp);
+    d[i] = -step;
+    solve(d, um, pm);
+    d[i] = 0.0;
+    for (std::size_t a = 0; a < n; ++a) {
+      const auto row = 6 * static_cast<Eigen::Index>(a);
+      J.block<3, 1>(row, i) = (up - um) / (2 * step);
+      J.block<3, 1>(row + 3, i) = (pp[a] - pm[a]) / (2 * step);
+    }
+  }
+  for (std::size_t a = 0; a < n; ++a) {
+    Candidate& c = *group[a];
+    const Eigen::MatrixXd Ja = J.middleRows(6 * static_cast<Eigen::Index>(a), 6);
+    const Eigen::Matrix<double, 6, 6> cov_a = Ja * cov * Ja.transpose();
+    const Eigen::Matrix3d cov_u = cov_a.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d cov_own = c.axis.cov.topLeftCorner<3, 3>();
+    // Consistency of the rod's own direction with the common one (2 dof across u).
+    const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+    Eigen::Matrix<double, 2, 3> E;
+    E << e1.transpose(), e2.transpose();
+    const Eigen::Vector2d e = E * (c.axis.u - u);
+    c.chi2 = e.dot((E * (cov_own + cov_u) * E.transpose()).ldlt().solve(e)) / 2;
+    if (!(2.0 * cov_u.trace() < cov_own.trace()) || !cov_a.allFinite()) continue;
+    Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Identity();
+    S.topLeftCorner<3, 3>() *= std::sqrt(2.0);  // the shared error counted once (above)
+    c.axis.u = u;
+    c.axis.p = p[a];
+    c.axis.cov = S * cov_a * S;
+    c.axis.var_u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c.axis.cov.topLeftCorner<3, 3>())
+                       .eigenvalues()(2);
+    c.axis.var_p =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c.axis.cov.bottomRightCorner<3, 3>())
+            .eigenvalues()(2);
+    c.evidence = "vanishing_point";
+  }
+}
+
 /// Whether the axis found is this rod's, and its line trusted: reported when not.
-/// Sets `line_measured` (else only the direction is kept).
+/// Sets `line_measured` (else only the direction is kept) and `note` (what was not kept).
 bool accept_axis(const AxisEstimate& axis, const PredictedRod& rod, const LimbSearch& ls,
-                 const std::string& what, ObserverReport& report, bool& line_measured) {
+                 std::size_t k, bool vanishing, ObserverReport& report, bool& line_measured,
+                 std::string& note) {
   const Eigen::Vector3d &u = axis.u, &p = axis.p;
   if (!u.allFinite() || !p.allFinite() || !std::isfinite(axis.var_u + axis.var_p) || p.z() <= 0) {
-    report.missing.push_back(what + ": edges give no valid axis");
+    refuse(report, k, "edges give no valid axis");
     return false;
   }
-  if (std::acos(std::clamp(u.dot(rod.u), -1.0, 1.0)) > 0.2) {
-    report.missing.push_back(what + ": edges disagree with the prediction");
+  const double angle = std::acos(std::clamp(u.dot(rod.u), -1.0, 1.0));
+  if (angle > 0.2) {
+    refuse(report, k, fmt::format("edges disagree with the prediction ({:.0f} mrad)", 1e3 * angle));
     return false;
   }
   // The range from the apparent width is wrong when a limb found is a parallel rod's:
@@ -83,87 +207,118 @@ bool accept_axis(const AxisEstimate& axis, const PredictedRod& rod, const LimbSe
   const Eigen::Vector3d p0 = rod.A - rod.A.dot(rod.u) * rod.u;
   const bool range_agrees = std::abs(p.norm() / p0.norm() - 1.0) <= kMaxRangeError;
   line_measured = range_agrees && !ls.parallel_beside;
-  if (!line_measured && !ls.beside_only_parallel) {
-    report.missing.push_back(
-        range_agrees
-            ? fmt::format("{}: a parallel rod and another rod beside it: its edges are ambiguous",
-                          what)
-            : fmt::format("{}: its apparent width puts it at {:.3g} m, the prediction at "
-                          "{:.3g} m (an edge of something beside it?)",
-                          what, p.norm(), p0.norm()));
+  // A direction from the vanishing point does not depend on the width: kept without the line.
+  if (!line_measured && !ls.beside_only_parallel && !(vanishing && !range_agrees)) {
+    refuse(report, k,
+           range_agrees
+               ? "a parallel rod and another rod beside it: its edges are ambiguous"
+               : fmt::format("its apparent width puts it at {:.3g} m, the prediction at {:.3g} m "
+                             "(an edge of something beside it?)",
+                             p.norm(), p0.norm()));
     return false;
   }
-  if (!line_measured)
-    report.missing.push_back(fmt::format(
-        "{}: line position (direction measured): a parallel rod beside it (apparent width: "
-        "{:.3g} m away, predicted {:.3g} m)",
-        what, p.norm(), p0.norm()));
+  if (!line_measured) {
+    note = range_agrees ? fmt::format("line position not kept: a parallel rod beside it "
+                                      "(apparent width: {:.3g} m away, predicted {:.3g} m)",
+                                      p.norm(), p0.norm())
+                        : fmt::format("line position not kept: its apparent width puts it at "
+                                      "{:.3g} m, the prediction at {:.3g} m",
+                                      p.norm(), p0.norm());
+    report.missing.push_back(fmt::format("rod {}: {} (direction measured)", k, note));
+  }
   return true;
 }
 
-/// Rod k measured in `grey`: added to sample.rods and returned, or reported.
+/// Rod k's two limbs found in `grey` and its axis from them (eq. 7), or reported.
 /// `sigma_guess`: the profile fit's start for the blur, updated to the one found.
-std::optional<Measured> measure_rod(const SceneView& scene, std::size_t k, const cv::Mat& grey,
-                                    Sample& sample, ObserverReport& report, double& sigma_guess) {
+std::optional<Candidate> find_limbs(const SceneView& scene, std::size_t k, const cv::Mat& grey,
+                                    ObserverReport& report, double& sigma_guess) {
   const PredictedRod& rod = scene.rods[k];
-  const std::string what = fmt::format("rod {}", k);
-  double t0 = 0.0, t1 = 0.0;
-  switch (rod_view(rod, t0, t1)) {
-    case RodView::kBehindCamera: report.missing.push_back(what + ": behind the camera"); return {};
-    case RodView::kEndOn: report.missing.push_back(what + ": seen end on"); return {};
-    case RodView::kTooShort: report.missing.push_back(what + ": too short"); return {};
+  Candidate c;
+  c.k = k;
+  c.r = rod.r;
+  switch (rod_view(rod, c.t0, c.t1)) {
+    case RodView::kBehindCamera: refuse(report, k, "behind the camera"); return {};
+    case RodView::kEndOn: refuse(report, k, "seen end on"); return {};
+    case RodView::kTooShort: refuse(report, k, "too short"); return {};
     case RodView::kSearchable: break;
   }
-  Eigen::Vector3d h_pred[2];
-  limb_planes(rod.A, rod.u, rod.r, h_pred[0], h_pred[1]);
-  const auto a = scene.camera.project(rod.A + t0 * rod.u),
-             b = scene.camera.project(rod.A + t1 * rod.u);
+  limb_planes(rod.A, rod.u, rod.r, c.h_pred[0], c.h_pred[1]);
+  const auto a = scene.camera.project(rod.A + c.t0 * rod.u),
+             b = scene.camera.project(rod.A + c.t1 * rod.u);
   const double length_px = a && b ? (*a - *b).norm() : 400.0;
   const int samples = std::clamp(static_cast<int>(length_px / kSampleSpacingPx), 10, 120);
-  LimbSearch ls = search_limbs(scene, k, grey, h_pred, t0, t1, samples);
+  c.ls = search_limbs(scene, k, grey, c.h_pred, c.t0, c.t1, samples);
+  const LimbSearch& ls = c.ls;
   if (ls.unhidden < 2 * kMinEdgePoints) {
-    report.missing.push_back(
-        what + (ls.total - ls.in_view >= ls.in_view - ls.unhidden ? ": out of view" : ": hidden"));
+    refuse(report, k, ls.total - ls.in_view >= ls.in_view - ls.unhidden ? "out of view" : "hidden");
     return {};
   }
   const double f = scene.f;
   std::optional<LineFit> found[2];
   for (int j = 0; j < 2; ++j) {
-    const Eigen::Vector3d& h = h_pred[j];
+    const Eigen::Vector3d& h = c.h_pred[j];
     const double nn = h.head<2>().norm();
     found[j] = fit_line(ls.edges[j], h.head<2>() / nn, -h.z() / nn, (kSearchPx + 1.0) / f, f);
   }
   if (!found[0] || !found[1] || found[0]->span < kMinSpanPx || found[1]->span < kMinSpanPx) {
-    report.missing.push_back(fmt::format(
-        "{}: too few edge points ({} and {} of {} searched)", what,
-        found[0] ? found[0]->inliers.size() : ls.edges[0].size(),
-        found[1] ? found[1]->inliers.size() : ls.edges[1].size(), ls.total));
+    refuse(report, k,
+           fmt::format("too few edge points ({} and {} of {} searched)",
+                       found[0] ? found[0]->inliers.size() : ls.edges[0].size(),
+                       found[1] ? found[1]->inliers.size() : ls.edges[1].size(), ls.total));
     return {};
   }
   // The profile fit over the strip between the two limbs, at the stations where neither
   // limb is hidden; the gradient-peak lines if it fails.
-  LineFit fits[2] = {*found[0], *found[1]};
-  Eigen::Matrix4d cov_lines =
-      Eigen::Vector4d(fits[0].var_offset, fits[0].var_angle, fits[1].var_offset, fits[1].var_angle)
-          .asDiagonal();
+  c.fits[0] = *found[0];
+  c.fits[1] = *found[1];
+  c.cov_lines = Eigen::Vector4d(c.fits[0].var_offset, c.fits[0].var_angle, c.fits[1].var_offset,
+                                c.fits[1].var_angle)
+                    .asDiagonal();
   const double spacing_px = length_px / samples;
   int chunks = 0;
   std::vector<StripPixel> strip =
-      collect_strip(scene, k, grey, h_pred, t0, t1, ls, fits, spacing_px, chunks);
-  refine_limbs(std::move(strip), chunks, samples, spacing_px, f, fits, cov_lines, sigma_guess);
-  const AxisEstimate axis = assemble_axis(fits[0], fits[1], h_pred, rod.r, rod.u, cov_lines, f);
+      collect_strip(scene, k, grey, c.h_pred, c.t0, c.t1, ls, c.fits, spacing_px, chunks);
+  refine_limbs(std::move(strip), chunks, samples, spacing_px, f, c.fits, c.cov_lines, sigma_guess);
+  c.axis = assemble_axis(c.fits[0], c.fits[1], c.h_pred, rod.r, rod.u, c.cov_lines, f);
+  return c;
+}
+
+/// Candidate c accepted (added to sample.rods and returned) or reported.
+std::optional<Measured> measure_rod(const SceneView& scene, Candidate& c, Sample& sample,
+                                    ObserverReport& report) {
+  const PredictedRod& rod = scene.rods[c.k];
+  const AxisEstimate& axis = c.axis;
   bool line_measured = false;
-  if (!accept_axis(axis, rod, ls, what, report, line_measured)) return {};
-  RodObservation obs = rod_observation(static_cast<int>(k), axis);
+  std::string note;
+  if (!accept_axis(axis, rod, c.ls, c.k, c.evidence == "vanishing_point", report, line_measured,
+                   note))
+    return {};
+  RodObservation obs = rod_observation(static_cast<int>(c.k), axis);
   if (!line_measured) direction_only(obs);
+  report.objects.push_back({fmt::format("rod {}", c.k), true,
+                            line_measured ? c.evidence : c.evidence + "+direction_only", note,
+                            c.chi2});
   // The measured axis between the points nearest the predicted ends, for the overlay.
   const auto end_px = [&](const Eigen::Vector3d& E) {
     return scene.camera.project(axis.p + (E - axis.p).dot(axis.u) * axis.u);
   };
-  Measured m{sample.rods.size(), ls.brighter_inside > 0, ls.beside_only_parallel,
-             {std::move(ls.edge_pixels), end_px(rod.A + t0 * rod.u), end_px(rod.A + t1 * rod.u)}};
+  Measured m{sample.rods.size(), c.ls.brighter_inside > 0, c.ls.beside_only_parallel,
+             {std::move(c.ls.edge_pixels), end_px(rod.A + c.t0 * rod.u),
+              end_px(rod.A + c.t1 * rod.u)}};
   sample.rods.push_back(obs);
   return m;
+}
+
+/// Rod k's row of report.objects set to measured or not, with `reason`.
+void set_status(ObserverReport& report, int k, bool measured, const std::string& reason) {
+  for (ObjectStatus& o : report.objects)
+    if (o.object == fmt::format("rod {}", k)) {
+      if (!measured) o.evidence.clear();
+      else if (o.evidence.find("direction_only") == std::string::npos) o.evidence += "+direction_only";
+      o.measured = measured;
+      o.reason = reason;
+    }
 }
 
 /// The rods share one contrast with the background, bright or dark. A rod measured with
@@ -186,6 +341,8 @@ void vote_contrast(Sample& sample, std::size_t first, std::vector<Measured>& mea
       RodObservation obs = sample.rods[m.index];
       if (obs.m_C) {
         direction_only(obs);
+        set_status(report, obs.rod, true, "line position not kept: the edges found bound the gap "
+                                          "between it and the parallel rod beside it");
         report.missing.push_back(fmt::format(
             "rod {}: line position (direction measured): the edges found bound the gap "
             "between it and the parallel rod beside it",
@@ -194,9 +351,11 @@ void vote_contrast(Sample& sample, std::size_t first, std::vector<Measured>& mea
       kept.push_back(obs);
       kept_measured.push_back(std::move(m));
     } else {
-      report.missing.push_back(fmt::format(
-          "rod {}: {} than the background, unlike the other rods: the gap between two rods?",
-          sample.rods[m.index].rod, m.brighter ? "brighter" : "darker"));
+      const std::string reason = fmt::format(
+          "{} than the background, unlike the other rods: the gap between two rods?",
+          m.brighter ? "brighter" : "darker");
+      report.missing.push_back(fmt::format("rod {}: {}", sample.rods[m.index].rod, reason));
+      set_status(report, sample.rods[m.index].rod, false, reason);
     }
   }
   sample.rods = std::move(kept);
@@ -216,10 +375,21 @@ ObserverReport observe_legs(const ObserverContext& c, const cv::Mat& grey, Sampl
   if (!scene) return report;
   double sigma_guess = 0.8;  // px, blur of the profile fit's start
   const std::size_t first = sample.rods.size();
-  std::vector<Measured> measured;
+  std::vector<std::optional<Candidate>> found(scene->rods.size());
   for (std::size_t k = 0; k < scene->rods.size(); ++k)
-    if (auto m = measure_rod(*scene, k, grey, sample, report, sigma_guess))
-      measured.push_back(std::move(*m));
+    found[k] = find_limbs(*scene, k, grey, report, sigma_guess);
+  for (const std::vector<int>& rods : c.model->parallel_rod_groups()) {
+    std::vector<Candidate*> group;
+    for (int k : rods)
+      if (k >= 0 && static_cast<std::size_t>(k) < found.size() && found[k] &&
+          found[k]->axis.cov.allFinite())
+        group.push_back(&*found[k]);
+    if (group.size() >= 2) vanishing_point(group, scene->f);
+  }
+  std::vector<Measured> measured;
+  for (auto& candidate : found)
+    if (candidate)
+      if (auto m = measure_rod(*scene, *candidate, sample, report)) measured.push_back(std::move(*m));
   vote_contrast(sample, first, measured, report);
   if (overlay != nullptr) {
     std::vector<RodOverlay> drawn;

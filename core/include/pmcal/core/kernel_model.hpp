@@ -352,6 +352,10 @@ class KernelModel final : public MechanismModel {
       return has_jacobian_from_directions() ? LegJacobian::kFromDirections : LegJacobian::kNone;
     }
   }
+  std::vector<std::vector<int>> parallel_rod_groups() const override {
+    if constexpr (requires { K::ParallelRodGroups(); }) return K::ParallelRodGroups();
+    else return {};
+  }
   BaseAxisX base_axis_x() const override {
     if constexpr (requires { K::kBaseAxisX; }) return K::kBaseAxisX;
     else return BaseAxisX::kEqualDisplacements;

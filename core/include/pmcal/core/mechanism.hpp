@@ -149,6 +149,11 @@ class MechanismModel : public PluginObject {
   /// agrees; import_urdf (pmcal/urdf.hpp) does, by describing the result again.
   virtual Eigen::VectorXd geometry_from_urdf(const UrdfGeometry& urdf) const = 0;
 
+  /// Groups of rods (indices into legs()) that stay parallel at every pose and geometry,
+  /// e.g. the two rods of a parallelogram leg: their image axes meet at the vanishing point
+  /// of their common direction (KernelModel: the kernel's ParallelRodGroups(); none by default).
+  virtual std::vector<std::vector<int>> parallel_rod_groups() const { return {}; }
+
   /// The nominal geometry, with the default fixed/free flags and strokes.
   ParameterSet nominal() const {
     const PoseBox limits = joint_limits();

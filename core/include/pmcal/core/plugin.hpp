@@ -13,7 +13,8 @@ namespace pmcal {
 /// Bumped on any change that breaks plugins built against an older pmcal.
 /// 2: Observer::measures(); strokes in the geometry (ParameterSet::strokes()), not in
 ///    ikm()/dkm(); MechanismModel::ikm's dq/dX, leg_jacobian and base_axis_x.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;
+/// 3: MechanismModel::parallel_rod_groups(); ObserverReport::objects.
+inline constexpr std::uint32_t kPluginAbiVersion = 3;
 /// Bumped on additive changes; a plugin needing a newer API than the host is refused.
 inline constexpr std::uint32_t kPluginApiVersion = 2;  // 2: PluginKind::kMethod
 

@@ -19,6 +19,9 @@ struct ObserveOptions {
   std::optional<std::filesystem::path> overlay_dir;  ///< annotated copies of the images
   double time_budget_s = 0.5;                        ///< per image and observer
   int threads = 0;                                   ///< 0: all cores
+  /// observe_diagnostics.csv: per image, observer and object looked for, whether it was
+  /// measured, from what evidence, why not, and a chi-square per dof.
+  std::optional<std::filesystem::path> diagnostics_file;
 };
 
 struct ObserveSummary {

@@ -3,6 +3,7 @@
 // (measures(), needs_setup()), never by name.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,9 +33,19 @@ struct ObserverContext {
   double time_budget_s = 0.5;  ///< per image and observer
 };
 
+/// One object an observer looked for in one image (a row of observe_diagnostics.csv).
+struct ObjectStatus {
+  std::string object;    ///< "rod 3", "board"
+  bool measured = false;
+  std::string evidence;  ///< what it was measured from, e.g. "vanishing_point", "limbs"
+  std::string reason;    ///< why refused, or what was not kept (e.g. the line position)
+  double chi2 = std::numeric_limits<double>::quiet_NaN();  ///< per dof, of a consistency test
+};
+
 /// What an observer reports beside the measurements it adds.
 struct ObserverReport {
   std::vector<std::string> missing;  ///< one line per thing not measured, and why
+  std::vector<ObjectStatus> objects;  ///< per object looked for (may be empty)
 };
 
 /// What an observer measures, i.e. which fields of a Sample it fills.

@@ -62,7 +62,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
   std::printf("%-9s %-6s %9s %7s %7s %7s %7s %7s %7s %6s  %s\n", "preset", "mech", "measured",
               "u_rms", "u_med", "p_mm", "chi2_m", "chi2_md", "dirs", ">4sd", "evidence (vp/limbs/dir)");
   for (const std::string& preset : presets) {
-    for (const std::string name : {"i4", "gough", "h4"}) {
+    for (const std::string name : {std::string("i4"), std::string("gough"), std::string("h4")}) {
       const auto model = loader.load_mechanism(name);
       const pmcal::SceneFile file = pmcal::default_scene(name, loader);
       pmcal::Scene scene;
@@ -150,7 +150,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
       };
       const int n = static_cast<int>(u_err.size());
       std::printf("%-9s %-6s %4.0f%%/%-4d %7.2f %7.2f %7.2f %7.2f %7.2f %7d %5.2f%%  %d/%d/%d\n",
-                  preset.c_str(), name, 100.0 * measured / std::max(1, visible), visible,
+                  preset.c_str(), name.c_str(), 100.0 * measured / std::max(1, visible), visible,
                   n ? 1e3 * std::sqrt(u_ss / n) : NAN, 1e3 * median(u_err),
                   lines ? 1e3 * std::sqrt(p_ss / lines) : NAN, mean(chi2_lines), median(chi2_lines),
                   dirs, 100.0 * beyond / std::max(1, components), vp, limbs, dirs);

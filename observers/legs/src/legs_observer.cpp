@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -378,7 +379,7 @@ ObserverReport observe_legs(const ObserverContext& c, const cv::Mat& grey, Sampl
   std::vector<std::optional<Candidate>> found(scene->rods.size());
   for (std::size_t k = 0; k < scene->rods.size(); ++k)
     found[k] = find_limbs(*scene, k, grey, report, sigma_guess);
-  for (const std::vector<int>& rods : c.model->parallel_rod_groups()) {
+  for (const std::vector<int>& rods : std::getenv("PMCAL_NO_VP") ? std::vector<std::vector<int>>{} : c.model->parallel_rod_groups()) {
     std::vector<Candidate*> group;
     for (int k : rods)
       if (k >= 0 && static_cast<std::size_t>(k) < found.size() && found[k] &&

@@ -38,10 +38,7 @@ namespace {
 
 /// The render options of realism preset `name` on top of the scene's.
 pmcal::RenderOptions with_preset(pmcal::RenderOptions o, const std::string& name) {
-  if (name != "plain") {
-    std::fprintf(stderr, "unknown realism preset '%s'\n", name.c_str());
-    std::exit(2);
-  }
+  o.realism = pmcal::parse_realism(name);
   return o;
 }
 
@@ -82,7 +79,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
       int visible = 0, measured = 0, lines = 0, dirs = 0, vp = 0, limbs = 0, components = 0,
           beyond = 0;
       double u_ss = 0, p_ss = 0;
-      std::vector<double> u_err, chi2_lines, chi2_dirs;
+      std::vector<double> u_err, chi2_lines, chi2_dirs, chi2_u;
       for (int seed = 0; seed < seeds; ++seed) {
         std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(seed));
         for (int k = 0; k < poses; ++k) {
@@ -138,6 +135,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
             const Eigen::LLT<Eigen::MatrixXd> llt(S);
             const Eigen::VectorXd z = llt.matrixL().solve(e);
             (obs.m_C ? chi2_lines : chi2_dirs).push_back(z.squaredNorm() / dof);
+            if (obs.m_C) chi2_u.push_back(z.head(2).squaredNorm() / 2);
             for (Eigen::Index i = 0; i < z.size(); ++i) beyond += std::abs(z[i]) > 4.0;
             components += dof;
           }
@@ -154,6 +152,8 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
                   n ? 1e3 * std::sqrt(u_ss / n) : NAN, 1e3 * median(u_err),
                   lines ? 1e3 * std::sqrt(p_ss / lines) : NAN, mean(chi2_lines), median(chi2_lines),
                   dirs, 100.0 * beyond / std::max(1, components), vp, limbs, dirs);
+      std::printf("          direction part of the lines' chi-square/2: mean %.2f median %.2f; directions only: mean %.2f median %.2f\n",
+                  mean(chi2_u), median(chi2_u), mean(chi2_dirs), median(chi2_dirs));
       std::fflush(stdout);
     }
   }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <Eigen/Dense>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -100,15 +99,23 @@ Eigen::Vector3d midline_plane(const Eigen::Vector3d& h1, const Eigen::Vector3d& 
 /// Rods declared parallel (MechanismModel::parallel_rod_groups) whose limbs were all found:
 /// their midline planes meet along the common direction u (the vanishing point of their
 /// image axes), over the rods' spacing instead of one rod's width. Where its covariance is
-/// smaller than the rod's own (eq. 7), the rod takes it, the axis point p kept in the
-/// rod's midline plane at the range its width gives. The rods then share u's error: its
+/// smaller than the rod's own (eq. 7), the rod takes it. The rods then share u's error: its
 /// covariance is doubled in each, so that a consumer taking them as independent counts
-/// that information once. chi2: the rods' own directions against u, per dof.
-void vanishing_point(std::vector<Candidate*> group, double f) {
+/// that information once. The axis point p stays in the rod's midline plane, at the range
+/// its apparent width gives, or (when better conditioned) at the range where the rods lie
+/// their predicted offset `offset[a]` (A_a - A_0 across u, from the nominal geometry, sd
+/// kOffsetSd per axis) apart. chi2: the rods' own directions against u, per dof.
+constexpr double kOffsetSd = 0.5e-3;  // m
+
+void vanishing_point(std::vector<Candidate*> group, const std::vector<Eigen::Vector3d>& offset,
+                     double f) {
   const std::size_t n = group.size();
+  const auto N = static_cast<Eigen::Index>(n);
+  // (u, p from the width, p from the offsets) for line parameters and offset errors d.
   const auto solve = [&](const Eigen::VectorXd& d, Eigen::Vector3d& u,
-                         std::vector<Eigen::Vector3d>& p) {
-    std::vector<Eigen::Vector3d> planes(n);
+                         std::vector<Eigen::Vector3d>& p_width,
+                         std::vector<Eigen::Vector3d>& p_offset) {
+    std::vector<Eigen::Vector3d> planes(n), w(n);
     Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
     for (std::size_t a = 0; a < n; ++a) {
       Eigen::Vector3d h1, h2;
@@ -118,19 +125,29 @@ void vanishing_point(std::vector<Candidate*> group, double f) {
     }
     u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvectors().col(0);
     if (u.dot(group[0]->axis.u) < 0) u = -u;
-    p.resize(n);
+    p_width.resize(n);
+    p_offset.resize(n);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3 * (N - 1), N);
+    Eigen::VectorXd b(3 * (N - 1));
     for (std::size_t a = 0; a < n; ++a) {
       Eigen::Vector3d h1, h2, ua, pa;
       limb_planes_moved(*group[a], d.data() + 4 * a, h1, h2);
-      // The range from the apparent width (eq. 7's p scaled by r), along the direction
-      // across u in the midline plane.
-      axis_from_limbs(h1, h2, group[a]->r, u, ua, pa);
-      Eigen::Vector3d w = planes[a].cross(u).normalized();
-      if (w.dot(group[a]->axis.p) < 0) w = -w;
-      p[a] = pa.norm() * w;
+      axis_from_limbs(h1, h2, group[a]->r, u, ua, pa);  // eq. 7: range from the width
+      w[a] = planes[a].cross(u).normalized();  // across u in the midline plane
+      if (w[a].dot(group[a]->axis.p) < 0) w[a] = -w[a];
+      p_width[a] = pa.norm() * w[a];
+      if (a == 0) continue;
+      // p_a - p_0 = the offset across u.
+      const auto row = 3 * static_cast<Eigen::Index>(a - 1);
+      const Eigen::Vector3d o = offset[a] + d.segment<3>(4 * N + row);
+      M.block<3, 1>(row, static_cast<Eigen::Index>(a)) = w[a];
+      M.block<3, 1>(row, 0) = -w[0];
+      b.segment<3>(row) = o - o.dot(u) * u;
     }
+    const Eigen::VectorXd range = M.colPivHouseholderQr().solve(b);
+    for (std::size_t a = 0; a < n; ++a) p_offset[a] = range[static_cast<Eigen::Index>(a)] * w[a];
   };
-  Eigen::VectorXd d = Eigen::VectorXd::Zero(4 * static_cast<Eigen::Index>(n));
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(4 * N + 3 * (N - 1));
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d.size(), d.size());
   for (std::size_t a = 0; a < n; ++a) {
     Eigen::Matrix4d c = group[a]->cov_lines;
@@ -140,29 +157,31 @@ void vanishing_point(std::vector<Candidate*> group, double f) {
     const auto at = 4 * static_cast<Eigen::Index>(a);
     cov.block<4, 4>(at, at) = c;
   }
+  cov.bottomRightCorner(3 * (N - 1), 3 * (N - 1)).diagonal().setConstant(kOffsetSd * kOffsetSd);
   Eigen::Vector3d u;
-  std::vector<Eigen::Vector3d> p;
-  solve(d, u, p);
-  Eigen::MatrixXd J(6 * static_cast<Eigen::Index>(n), d.size());
+  std::vector<Eigen::Vector3d> p_width, p_offset;
+  solve(d, u, p_width, p_offset);
+  Eigen::MatrixXd J(9 * N, d.size());
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     const double step = 1e-3 * std::sqrt(cov(i, i));
     Eigen::Vector3d up, um;
-    std::vector<Eigen::Vector3d> pp, pm;
+    std::vector<Eigen::Vector3d> wp, wm, op, om;
     d[i] = step;
-    solve(d, up, pp);
+    solve(d, up, wp, op);
     d[i] = -step;
-    solve(d, um, pm);
+    solve(d, um, wm, om);
     d[i] = 0.0;
     for (std::size_t a = 0; a < n; ++a) {
-      const auto row = 6 * static_cast<Eigen::Index>(a);
+      const auto row = 9 * static_cast<Eigen::Index>(a);
       J.block<3, 1>(row, i) = (up - um) / (2 * step);
-      J.block<3, 1>(row + 3, i) = (pp[a] - pm[a]) / (2 * step);
+      J.block<3, 1>(row + 3, i) = (wp[a] - wm[a]) / (2 * step);
+      J.block<3, 1>(row + 6, i) = (op[a] - om[a]) / (2 * step);
     }
   }
   for (std::size_t a = 0; a < n; ++a) {
     Candidate& c = *group[a];
-    const Eigen::MatrixXd Ja = J.middleRows(6 * static_cast<Eigen::Index>(a), 6);
-    const Eigen::Matrix<double, 6, 6> cov_a = Ja * cov * Ja.transpose();
+    const Eigen::MatrixXd Ja = J.middleRows(9 * static_cast<Eigen::Index>(a), 9);
+    const Eigen::MatrixXd cov_a = Ja * cov * Ja.transpose();
     const Eigen::Matrix3d cov_u = cov_a.topLeftCorner<3, 3>();
     const Eigen::Matrix3d cov_own = c.axis.cov.topLeftCorner<3, 3>();
     // Consistency of the rod's own direction with the common one (2 dof across u).
@@ -172,17 +191,23 @@ void vanishing_point(std::vector<Candidate*> group, double f) {
     const Eigen::Vector2d e = E * (c.axis.u - u);
     c.chi2 = e.dot((E * (cov_own + cov_u) * E.transpose()).ldlt().solve(e)) / 2;
     if (!(2.0 * cov_u.trace() < cov_own.trace()) || !cov_a.allFinite()) continue;
+    const bool by_offset = p_offset[a].allFinite() &&
+                           cov_a.block<3, 3>(6, 6).trace() < cov_a.block<3, 3>(3, 3).trace();
+    const Eigen::Index at = by_offset ? 6 : 3;
+    Eigen::Matrix<double, 6, 6> up;
+    up << cov_a.block<3, 3>(0, 0), cov_a.block<3, 3>(0, at), cov_a.block<3, 3>(at, 0),
+        cov_a.block<3, 3>(at, at);
     Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Identity();
     S.topLeftCorner<3, 3>() *= std::sqrt(2.0);  // the shared error counted once (above)
     c.axis.u = u;
-    c.axis.p = p[a];
-    c.axis.cov = S * cov_a * S;
+    c.axis.p = by_offset ? p_offset[a] : p_width[a];
+    c.axis.cov = S * up * S;
     c.axis.var_u = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c.axis.cov.topLeftCorner<3, 3>())
                        .eigenvalues()(2);
     c.axis.var_p =
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c.axis.cov.bottomRightCorner<3, 3>())
             .eigenvalues()(2);
-    c.evidence = "vanishing_point";
+    c.evidence = by_offset ? "vanishing_point+offset" : "vanishing_point";
   }
 }
 
@@ -292,7 +317,7 @@ std::optional<Measured> measure_rod(const SceneView& scene, Candidate& c, Sample
   const AxisEstimate& axis = c.axis;
   bool line_measured = false;
   std::string note;
-  if (!accept_axis(axis, rod, c.ls, c.k, c.evidence == "vanishing_point", report, line_measured,
+  if (!accept_axis(axis, rod, c.ls, c.k, c.evidence.rfind("vanishing_point", 0) == 0, report, line_measured,
                    note))
     return {};
   RodObservation obs = rod_observation(static_cast<int>(c.k), axis);
@@ -379,13 +404,16 @@ ObserverReport observe_legs(const ObserverContext& c, const cv::Mat& grey, Sampl
   std::vector<std::optional<Candidate>> found(scene->rods.size());
   for (std::size_t k = 0; k < scene->rods.size(); ++k)
     found[k] = find_limbs(*scene, k, grey, report, sigma_guess);
-  for (const std::vector<int>& rods : std::getenv("PMCAL_NO_VP") ? std::vector<std::vector<int>>{} : c.model->parallel_rod_groups()) {
+  for (const std::vector<int>& rods : c.model->parallel_rod_groups()) {
     std::vector<Candidate*> group;
+    std::vector<Eigen::Vector3d> offset;
     for (int k : rods)
       if (k >= 0 && static_cast<std::size_t>(k) < found.size() && found[k] &&
-          found[k]->axis.cov.allFinite())
+          found[k]->axis.cov.allFinite()) {
         group.push_back(&*found[k]);
-    if (group.size() >= 2) vanishing_point(group, scene->f);
+        offset.push_back(scene->rods[static_cast<std::size_t>(k)].A - scene->rods[group[0]->k].A);
+      }
+    if (group.size() >= 2) vanishing_point(group, offset, scene->f);
   }
   std::vector<Measured> measured;
   for (auto& candidate : found)

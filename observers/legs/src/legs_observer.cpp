@@ -424,6 +424,16 @@ ObserverReport observe_legs(const ObserverContext& c, const cv::Mat& grey, Sampl
     std::vector<RodOverlay> drawn;
     for (Measured& m : measured) drawn.push_back(std::move(m.drawn));
     draw_rods(*overlay, drawn);
+    std::vector<RodLabel> labels;
+    for (const ObjectStatus& o : report.objects) {
+      const std::size_t k = std::stoul(o.object.substr(4));  // "rod k"
+      const PredictedRod& rod = scene->rods[k];
+      const auto a = scene->camera.project(rod.A), b = scene->camera.project(rod.B);
+      if (!a || !b) continue;
+      labels.push_back({*a, *b, fmt::format("{} {}", k, o.measured ? o.evidence : o.reason),
+                        o.measured});
+    }
+    draw_labels(*overlay, labels);
   }
   return report;
 }

@@ -408,6 +408,19 @@ TEST_CASE("pmcal observe on a rendered dataset") {
   }
   CHECK(boards == 5);
   CHECK(rods >= 5 * 6);
+  // observe_diagnostics.csv: a row per image and rod, measured ones as many as leg_lines.csv has.
+  std::ifstream diagnostics(dir / "observe_diagnostics.csv");
+  REQUIRE(diagnostics.good());
+  std::string line;
+  std::getline(diagnostics, line);
+  CHECK(line == "image,observer,object,status,evidence,reason,chi2");
+  int rows = 0, measured = 0;
+  while (std::getline(diagnostics, line)) {
+    ++rows;
+    measured += line.find(",legs,rod ") != std::string::npos && line.find(",measured,") != std::string::npos;
+  }
+  CHECK(rows == 5 * 8);
+  CHECK(measured == rods);
 }
 
 TEST_CASE("pmcal observe: missing fields are errors before any work") {

@@ -105,7 +105,7 @@ Eigen::Vector3d midline_plane(const Eigen::Vector3d& h1, const Eigen::Vector3d& 
 /// its apparent width gives, or (when better conditioned) at the range where the rods lie
 /// their predicted offset `offset[a]` (A_a - A_0 across u, from the nominal geometry, sd
 /// kOffsetSd per axis) apart. chi2: the rods' own directions against u, per dof.
-constexpr double kOffsetSd = 0.5e-3;  // m
+constexpr double kOffsetSd = 1e-3;  // m
 
 void vanishing_point(std::vector<Candidate*> group, const std::vector<Eigen::Vector3d>& offset,
                      double f) {

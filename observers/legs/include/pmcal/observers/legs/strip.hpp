@@ -18,9 +18,10 @@ constexpr int kStationsPerChunk = 12;   ///< stations (48 px) sharing photometri
 constexpr int kMinChunkPixels = 60;
 /// Floor (px) of the profile fit's limb bias at each end of each limb, which residuals
 /// cannot show. 0.02 gave lines chi-square/4 of 0.12-0.25 (mean) on the plain renderer;
-/// 0.01 gives 0.3-0.9, 0.004 0.9-3.8 with medians 0.2-0.6: the errors are heavy-tailed
+/// 0.01 gives 0.3-0.9 but a rod of test_observers 4 sd off, 0.004 0.9-3.8 with medians
+/// 0.2-0.6: the errors are heavy-tailed
 /// (docs/observers.md).
-constexpr double kProfileBiasPx = 0.01;
+constexpr double kProfileBiasPx = 0.02;
 
 /// The strip of scene.rods[self] at the stations where neither limb is hidden (ls.usable):
 /// pixels within half a station spacing (`spacing_px`) along, and from kStripMarginPx

@@ -61,6 +61,7 @@ int calibrate(const CameraOptions& opt) {
     for (size_t i = 0; i < used.size(); ++i)
       out["views"].push_back({{"image", used[i]}, {"rms_px", stats.per_view_rms_px[i]}});
     out["not_found"] = missed;
+    out["orientation_spread_deg"] = result.orientation_spread_deg;
     out["fx"] = camera.K(0, 0);
     out["fy"] = camera.K(1, 1);
     out["cx"] = camera.K(0, 2);
@@ -72,8 +73,10 @@ int calibrate(const CameraOptions& opt) {
     std::cout << out.dump(2) << '\n';
     return 0;
   }
-  std::cout << fmt::format("camera: {} x {} px, {} views, rms reprojection error {:.4f} px\n",
-                           camera.width, camera.height, used.size(), rms);
+  std::cout << fmt::format(
+      "camera: {} x {} px, {} views (board planes up to {:.0f} deg apart), rms reprojection "
+      "error {:.4f} px\n",
+      camera.width, camera.height, used.size(), result.orientation_spread_deg, rms);
   for (size_t i = 0; i < used.size(); ++i)
     std::cout << fmt::format("  {:8.4f} px  {}\n", stats.per_view_rms_px[i], used[i]);
   std::cout << fmt::format("fx {:.3f} +- {:.3f}  fy {:.3f} +- {:.3f}  (px)\n", camera.K(0, 0),

@@ -1,20 +1,19 @@
 // Camera calibration on rendered views (render_board): the paper's 1024 x 768 camera with
 // lens distortion, a 9 x 6 chessboard of 30 mm squares at 0.4 to 0.7 m, tilted up to 40
-// degrees, noise 1 grey level, blur 0.7 px. Each trial calibrates from its own views as
-// `pmcal camera calibrate` does (apps/camera_command.cpp: detect_board, then
-// cv::calibrateCamera with the same flags and criteria; the calibration itself lives in the
-// app only, so it is called here the same way). Run by hand:
+// degrees, noise 1 grey level, blur 0.7 px, through calibrate_camera() as `pmcal camera
+// calibrate` runs it. Run by hand:
 //
-//   build/bin/bench_camera_accuracy [trials, default 20] [views per trial, default 11]
+//   build/bin/bench_camera_accuracy [trials, default 20] [views per trial, default 11] [preset]
 //
+// preset: plain (default), fx-lab or fx-workshop: a soft shadow edge and a glare blob across
+// the board, vignetting and JPEG drawn over each view (tests/image_effects.hpp; workshop with
+// blur 1 px and noise 2 grey levels).
 // Per intrinsic: RMS error over trials, mean reported sd, and RMS of error / sd (near 1
-// when the sd is honest); then the RMS reprojection error and the detected corners' RMS
-// error against the renderer's truth. err/sd' uses OpenCV's sd rescaled by
-// sqrt((N - k) / (2N - k)), N corners and k unknowns: OpenCV 4.6 estimates the noise
-// variance as the squared residuals over N - k, not over the 2N - k residuals
-// (opencv#19803), which inflates its sd by ~1.47 here. Views whose detected corners are
-// more than 0.5 px RMS from the truth are listed, and the table repeated without their
-// trials.
+// when the sd is honest: calibrate_camera rescales OpenCV 4.6's sd to the residual count,
+// opencv#19803); the fraction of trials within 3 sd; then the RMS reprojection error and
+// the detected corners' RMS error against the renderer's truth. Views whose detected
+// corners are more than 0.5 px RMS from the truth are listed, and the table repeated
+// without their trials.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -24,9 +23,13 @@
 #include <opencv2/calib3d.hpp>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "image_effects.hpp"
+#include "pmcal/core/error.hpp"
 #include "pmcal/vision/board.hpp"
+#include "pmcal/vision/camera_calibration.hpp"
 #include "pmcal/vision/camera.hpp"
 #include "pmcal/vision/renderer.hpp"
 
@@ -36,7 +39,8 @@ constexpr int kN = 9;  // fx fy cx cy k1 k2 p1 p2 k3, OpenCV's order
 
 /// Sums over trials of squared errors, reported sd and squared error / sd.
 struct Stats {
-  double err_ss[kN] = {}, sd_sum[kN] = {}, z_ss[kN] = {}, z2_ss[kN] = {};
+  double err_ss[kN] = {}, sd_sum[kN] = {}, z_ss[kN] = {};
+  int within3[kN] = {};
   double rms_ss = 0.0, corner_ss = 0.0;
   int corners = 0, trials = 0;
 };
@@ -74,6 +78,11 @@ std::optional<Eigen::Isometry3d> random_view(const pmcal::CameraModel& camera,
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 20;
   const int views = argc > 2 ? std::atoi(argv[2]) : 11;
+  const std::string preset = argc > 3 ? argv[3] : "plain";
+  if (preset != "plain" && preset != "fx-lab" && preset != "fx-workshop") {
+    std::fprintf(stderr, "unknown preset '%s': plain, fx-lab or fx-workshop\n", preset.c_str());
+    return 1;
+  }
   pmcal::CameraModel truth = pmcal::paper_camera();
   truth.distortion.resize(5);
   truth.distortion << -0.25, 0.08, 0.001, -0.001, 0.0;  // k1 k2 p1 p2 k3: barrel
@@ -82,6 +91,7 @@ int main(int argc, char** argv) {
   options.supersampling = 3;  // through the lens, ~1.2 s a view (4: ~2 s)
   options.blur_sigma_px = 0.7;
   options.noise_sd = 1.0;
+  if (preset == "fx-workshop") options.blur_sigma_px = 1.0, options.noise_sd = 2.0;
 
   const char* names[] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
   const double true_values[kN] = {truth.K(0, 0),       truth.K(1, 1),       truth.K(0, 2),
@@ -90,12 +100,11 @@ int main(int argc, char** argv) {
   // Over all trials, and over the trials whose every detection is within kBadPx of the truth.
   constexpr double kBadPx = 0.5;
   Stats all, clean;
-  int missed = 0;
+  int missed = 0, refused = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int trial = 0; trial < trials; ++trial) {
     std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(trial));
-    std::vector<std::vector<cv::Point3f>> object;
-    std::vector<std::vector<cv::Point2f>> image;
+    std::vector<pmcal::CalibrationView> shots;
     double trial_corner_ss = 0.0;
     int trial_corners = 0;
     bool bad = false;
@@ -103,23 +112,26 @@ int main(int argc, char** argv) {
       const std::optional<Eigen::Isometry3d> X_CT = random_view(truth, spec, rng);
       if (!X_CT) continue;
       options.seed = 100 * static_cast<std::uint64_t>(trial) + static_cast<std::uint64_t>(v);
-      const pmcal::Rendering r = pmcal::render_board(truth, spec, *X_CT, options);
+      pmcal::Rendering r = pmcal::render_board(truth, spec, *X_CT, options);
+      if (preset != "plain") {
+        std::vector<cv::Point2f> px;
+        for (const Eigen::Vector2d& p : r.corner_pixels)
+          px.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+        r.image = pmcal::testing::apply_effects(
+            r.image,
+            pmcal::testing::random_effects(preset == "fx-workshop", cv::boundingRect(px), rng));
+      }
       ++v;
+      // The corners calibrate_camera() will find, against the truth.
       const std::optional<pmcal::BoardDetection> det = pmcal::detect_board(r.image, spec, 10.0);
       if (!det) {
         ++missed;
         continue;
       }
-      std::vector<cv::Point3f> o;
-      std::vector<cv::Point2f> q;
       double view_ss = 0.0, worst = 0.0;
       for (std::size_t i = 0; i < det->ids.size(); ++i) {
-        const auto id = static_cast<std::size_t>(det->ids[i]);
-        const Eigen::Vector3d p = spec.corners()[id];
-        o.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), 0.0f);
-        q.emplace_back(static_cast<float>(det->pixels[i].x()),
-                       static_cast<float>(det->pixels[i].y()));
-        const double e = (det->pixels[i] - r.corner_pixels[id]).norm();
+        const double e =
+            (det->pixels[i] - r.corner_pixels[static_cast<std::size_t>(det->ids[i])]).norm();
         view_ss += e * e;
         worst = std::max(worst, e);
       }
@@ -132,36 +144,32 @@ int main(int argc, char** argv) {
       }
       trial_corner_ss += view_ss;
       trial_corners += static_cast<int>(det->ids.size());
-      object.push_back(std::move(o));
-      image.push_back(std::move(q));
+      shots.push_back({std::to_string(v - 1), r.image});
     }
-    if (object.size() < 3) continue;
-    // As apps/camera_command.cpp: flags 0 (k1 k2 p1 p2 k3 free), the same criteria.
-    const cv::TermCriteria criteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
-    cv::Mat K, D, sd, sd_extrinsics, per_view;
-    std::vector<cv::Mat> rvecs, tvecs;
-    const double rms = cv::calibrateCamera(object, image, cv::Size(truth.width, truth.height), K, D,
-                                           rvecs, tvecs, sd, sd_extrinsics, per_view, 0, criteria);
-    K.convertTo(K, CV_64F);
-    D.convertTo(D, CV_64F);
-    sd.convertTo(sd, CV_64F);
-    const double got[kN] = {K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
-                            K.at<double>(1, 2), D.at<double>(0),    D.at<double>(1),
-                            D.at<double>(2),    D.at<double>(3),    D.at<double>(4)};
-    // OpenCV 4.6 divides the squared residuals by (points - unknowns), not by (2 points -
-    // unknowns) (opencv#19803): its sd rescaled to the residual count.
-    const double points = trial_corners, unknowns = kN + 6.0 * static_cast<double>(object.size());
-    const double rescale = std::sqrt((points - unknowns) / (2.0 * points - unknowns));
+    if (shots.size() < 3) continue;
+    pmcal::CameraCalibration cal;
+    try {
+      cal = pmcal::calibrate_camera(spec, shots);
+    } catch (const pmcal::Error& e) {
+      ++refused;
+      std::printf("trial %d refused: %s\n", trial, e.what());
+      continue;
+    }
+    const double got[kN] = {cal.camera.K(0, 0),       cal.camera.K(1, 1),
+                            cal.camera.K(0, 2),       cal.camera.K(1, 2),
+                            cal.camera.distortion[0], cal.camera.distortion[1],
+                            cal.camera.distortion[2], cal.camera.distortion[3],
+                            cal.camera.distortion[4]};
     for (Stats* stats : {&all, &clean}) {
       if (stats == &clean && bad) continue;
       for (int i = 0; i < kN; ++i) {
-        const double e = got[i] - true_values[i], s = sd.at<double>(i);
+        const double e = got[i] - true_values[i], sd = cal.stats.intrinsics_sd[i];
         stats->err_ss[i] += e * e;
-        stats->sd_sum[i] += s;
-        stats->z_ss[i] += (e / s) * (e / s);
-        stats->z2_ss[i] += (e / (rescale * s)) * (e / (rescale * s));
+        stats->sd_sum[i] += sd;
+        stats->z_ss[i] += (e / sd) * (e / sd);
+        stats->within3[i] += std::abs(e) < 3 * sd;
       }
-      stats->rms_ss += rms * rms;
+      stats->rms_ss += cal.stats.rms_px * cal.stats.rms_px;
       stats->corner_ss += trial_corner_ss;
       stats->corners += trial_corners;
       ++stats->trials;
@@ -170,8 +178,9 @@ int main(int argc, char** argv) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::printf("%d trials of %d views (%d views without a board found), %.1f s\n", all.trials, views,
-              missed, seconds);
+  std::printf("preset %s: %d trials of %d views (%d views without a board found, %d trials "
+              "refused), %.1f s\n",
+              preset.c_str(), all.trials, views, missed, refused, seconds);
   for (const Stats* stats : {&all, &clean}) {
     const int n = stats->trials;
     if (n == 0) continue;
@@ -179,12 +188,12 @@ int main(int argc, char** argv) {
         "\n%s: %d trials\n",
         stats == &all ? "all trials" : "trials whose detections are all within 0.5 px of the truth",
         n);
-    std::printf("%-4s %12s %12s %12s %8s %8s\n", "", "truth", "rms_error", "mean_sd", "err/sd",
-                "err/sd'");
+    std::printf("%-4s %12s %12s %12s %8s %9s\n", "", "truth", "rms_error", "mean_sd", "err/sd",
+                "within3sd");
     for (int i = 0; i < kN; ++i)
-      std::printf("%-4s %12.6g %12.4g %12.4g %8.3f %8.3f\n", names[i], true_values[i],
+      std::printf("%-4s %12.6g %12.4g %12.4g %8.3f %8.0f%%\n", names[i], true_values[i],
                   std::sqrt(stats->err_ss[i] / n), stats->sd_sum[i] / n,
-                  std::sqrt(stats->z_ss[i] / n), std::sqrt(stats->z2_ss[i] / n));
+                  std::sqrt(stats->z_ss[i] / n), 100.0 * stats->within3[i] / n);
     std::printf("rms reprojection error %.4f px (RMS over trials)\n", std::sqrt(stats->rms_ss / n));
     std::printf("detected corners against the truth: RMS %.4f px over %d corners\n",
                 std::sqrt(stats->corner_ss / stats->corners), stats->corners);

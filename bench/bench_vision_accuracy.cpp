@@ -16,18 +16,150 @@
 // the rods measured as directions only (beside a parallel rod) with their chi-square over
 // 2 degrees of freedom; then
 // the rod direction error per rod and per leg at noise 1 and blur 0.7 px.
+//
+//   build/bench/bench_vision_accuracy boards [poses per cell, default 12] [seeds, default 3]
+//
+// instead measures the board observer alone per mechanism (I4, Gough-Stewart, H4 built-in
+// scenes) and image preset (board_accuracy below).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "gough_kernel.hpp"
+#include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
+#include "image_effects.hpp"
 #include "pmcal/vision/observer.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
 
+namespace {
+
+/// Image presets of the board table: `plain` is the scene's rendering; `fx-lab` and
+/// `fx-workshop` draw a shadow edge and a glare blob across the board, vignetting and JPEG
+/// over it (tests/image_effects.hpp), workshop with more blur and noise too.
+const char* const kBoardPresets[] = {"plain", "fx-lab", "fx-workshop"};
+
+/// The board observer (camera pose known) against the renderer's truth, per mechanism and
+/// preset, over `seeds`
+/// seeds of `poses` random workspace poses each (central half of the workspace box): boards
+/// found, position error (mm: RMS, median, max), angle error (mrad RMS), the error's
+/// chi-square over 6 dof under the reported covariance (mean, median), the fraction of the
+/// 6 error components beyond 4 sd, and the corners the observer dropped (per board found).
+void board_accuracy(int poses, int seeds) {
+  const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
+  const auto board = pmcal::load_observer(loader, "board");
+  const pmcal::i4::I4Model i4;
+  const pmcal::gough::GoughModel gough;
+  const pmcal::h4::H4Model h4;
+  const std::pair<const char*, const pmcal::MechanismModel*> mechanisms[] = {
+      {"i4", &i4}, {"gough", &gough}, {"h4", &h4}};
+  std::printf("%-6s %-12s %8s %7s %7s %7s %8s %7s %7s %7s %7s\n", "mech", "preset", "found",
+              "pos_rms", "pos_med", "pos_max", "rot_mrad", "chi2_mn", "chi2_md", ">4sd", "dropped");
+  for (const auto& [name, model] : mechanisms) {
+    const pmcal::SceneFile file = pmcal::default_scene(name, loader);
+    pmcal::Scene scene;
+    scene.model = model;
+    scene.xi = model->nominal().values();
+    scene.setup.X_CB = file.X_BC.inverse();
+    scene.setup.X_ET = file.X_ET;
+    scene.camera = file.camera;
+    scene.board = file.board;
+    pmcal::ObserverContext context;
+    context.model = model;
+    context.xi = scene.xi;
+    context.camera = scene.camera;
+    context.board = scene.board;
+    // The camera pose known, 2 mm and 1 mrad off (as located from board poses): the board is
+    // looked for near its prediction first, as `pmcal observe` does after its first images.
+    context.setup = scene.setup;
+    context.setup->X_CB.pretranslate(Eigen::Vector3d(0.002, -0.001, 0.001));
+    context.setup->X_CB.prerotate(Eigen::AngleAxisd(0.001, Eigen::Vector3d::UnitX()));
+    const pmcal::PoseBox box = model->workspace_box();
+    for (const char* preset : kBoardPresets) {
+      const bool effects = std::string(preset) != "plain";
+      const bool workshop = std::string(preset) == "fx-workshop";
+      std::vector<double> pos, chi2;
+      double rot_ss = 0;
+      int found = 0, tried = 0, beyond = 0, dropped = 0;
+      for (int seed = 0; seed < seeds; ++seed) {
+        std::mt19937_64 rng(1000 * static_cast<std::uint64_t>(seed) + 17);
+        std::uniform_real_distribution<double> uni(0.25, 0.75);
+        for (int k = 0; k < poses; ++k) {
+          Eigen::VectorXd X = box.lower;
+          for (Eigen::Index i = 0; i < X.size(); ++i)
+            X[i] = box.lower[i] + uni(rng) * (box.upper[i] - box.lower[i]);
+          try {
+            scene.q = model->ikm(scene.xi, X);
+          } catch (const pmcal::Error&) {
+            continue;
+          }
+          pmcal::RenderOptions options = file.render;
+          options.seed = rng();
+          if (workshop) options.blur_sigma_px = 1.0, options.noise_sd = 2.0;
+          pmcal::Rendering r;
+          try {
+            r = pmcal::render(scene, options);
+          } catch (const pmcal::Error&) {
+            continue;
+          }
+          if (effects) {
+            std::vector<cv::Point2f> px;
+            for (const Eigen::Vector2d& p : r.corner_pixels)
+              px.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+            r.image = pmcal::testing::apply_effects(
+                r.image, pmcal::testing::random_effects(workshop, cv::boundingRect(px), rng));
+          }
+          ++tried;
+          pmcal::Sample sample;
+          sample.image = std::to_string(k);
+          sample.q = scene.q;
+          const pmcal::ObserverReport report = board->observe(context, r.image, sample, nullptr);
+          if (!sample.board) continue;
+          ++found;
+          for (const std::string& line : report.missing)
+            if (line.find("corners dropped") != std::string::npos)
+              dropped += std::atoi(line.c_str() + line.find_first_of("0123456789"));
+          const Eigen::AngleAxisd e(sample.board->X_CT.linear() * r.X_CT.linear().transpose());
+          Eigen::Matrix<double, 6, 1> twist;
+          twist << sample.board->X_CT.translation() - r.X_CT.translation(), e.angle() * e.axis();
+          const Eigen::Matrix<double, 6, 6> cov = pmcal::board_covariance(*sample.board);
+          pos.push_back(1e3 * twist.head<3>().norm());
+          rot_ss += e.angle() * e.angle();
+          chi2.push_back(twist.dot(cov.ldlt().solve(twist)) / 6);
+          for (int i = 0; i < 6; ++i) beyond += std::abs(twist[i]) > 4 * std::sqrt(cov(i, i));
+        }
+      }
+      const auto median = [](std::vector<double> v) {
+        if (v.empty()) return static_cast<double>(NAN);
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+      };
+      double pos_ss = 0, chi2_sum = 0;
+      for (double p : pos) pos_ss += p * p;
+      for (double c : chi2) chi2_sum += c;
+      const double n = std::max(1, found);
+      std::printf("%-6s %-12s %4d/%-3d %7.3f %7.3f %7.3f %8.2f %7.2f %7.2f %6.2f%% %7.1f\n", name,
+                  preset, found, tried, std::sqrt(pos_ss / n), median(pos),
+                  pos.empty() ? NAN : *std::max_element(pos.begin(), pos.end()),
+                  1e3 * std::sqrt(rot_ss / n), chi2_sum / n, median(chi2), 100.0 * beyond / (6 * n),
+                  dropped / n);
+      std::fflush(stdout);
+    }
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "boards") {
+    board_accuracy(argc > 2 ? std::atoi(argv[2]) : 12, argc > 3 ? std::atoi(argv[3]) : 3);
+    return 0;
+  }
   const int poses = argc > 1 ? std::atoi(argv[1]) : 8;
   const pmcal::i4::I4Model model;
   pmcal::SceneFile file = pmcal::default_scene("i4");

@@ -92,3 +92,6 @@ pmcal_add_test(test_methods SOURCES test_methods.cpp
   LIBS pmcal::experiment pmcal::identification pmcal::kernel_i4 pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmcal_identifier_legs
   pmcal_method_legs4)
+pmcal_add_test(test_board_light SOURCES test_board_light.cpp LIBS pmcal::vision pmcal::kernel_i4)
+add_dependencies(test_board_light pmcal_observer_board)
+pmcal_add_test(test_camera_presets SOURCES test_camera_presets.cpp LIBS pmcal::vision)

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,10 +22,12 @@ using pmcal::ObserverReport;
 /// Reprojection RMS above this (px) rejects a pose.
 constexpr double kMaxRmsPx = 1.0;
 /// Residual sd floor (px): corner bias the residuals cannot show, and finite weights at no noise.
-constexpr double kSigmaFloorPx = 0.05;
+constexpr double kSigmaFloorPx = 0.02;
 /// The two IPPE solutions of a planar board are told apart when their sums of
 /// squared residuals differ by this many residual variances (chi-square units).
 constexpr double kAmbiguityChi2 = 16.0;
+/// Residuals beyond this many robust sd drop their corner from the pose fit.
+constexpr double kOutlierSd = 3.5;
 /// Least fraction of the board's inner-corner area that the corners found must span.
 constexpr double kMinCoverage = 0.3;
 
@@ -67,8 +70,15 @@ class BoardObserver final : public pmcal::Observer {
     }
     if (!detection) detection = pmcal::detect_board(grey, c.board, c.time_budget_s);
     if (!detection) return missing("board not found");
-    const auto n = static_cast<int>(detection->ids.size());
-    if (n < 6) return missing(fmt::format("board: only {} corners found", n));
+    int n = static_cast<int>(detection->ids.size());
+    if (n < 6) {
+      const int dropped = detection->dropped_glare + detection->dropped_shadow;
+      return missing(dropped == 0 ? fmt::format("board: only {} corners found", n)
+                                  : fmt::format("board: only {} good corners ({} dropped: {} in "
+                                                "glare, {} in deep shadow), least 6",
+                                                n, dropped, detection->dropped_glare,
+                                                detection->dropped_shadow));
+    }
 
     const std::vector<Eigen::Vector3d> corners_T = c.board.corners();
     // Corners found in one corner of the board (the rest hidden by rods, say) leave its tilt
@@ -122,16 +132,63 @@ class BoardObserver final : public pmcal::Observer {
       return missing("board: PnP gave a non-finite pose");
 
     Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
-    X_CT.linear() = rotation(rvec);
-    X_CT.translation() << tvec[0], tvec[1], tvec[2];
     // Residuals, in pixels through the full camera model, and in front of the camera.
-    double ss_px = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d p_C = X_CT * corners_T[static_cast<std::size_t>(detection->ids[i])];
-      const auto pixel = c.camera.project(p_C);
-      if (p_C.z() <= 0 || !pixel) return missing("board: pose behind the camera");
-      ss_px += (*pixel - detection->pixels[i]).squaredNorm();
+    std::vector<double> r_px(static_cast<std::size_t>(n));
+    const auto residuals = [&]() {
+      X_CT.linear() = rotation(rvec);
+      X_CT.translation() << tvec[0], tvec[1], tvec[2];
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d p_C = X_CT * corners_T[static_cast<std::size_t>(detection->ids[i])];
+        const auto pixel = c.camera.project(p_C);
+        if (p_C.z() <= 0 || !pixel) return false;
+        r_px[static_cast<std::size_t>(i)] = (*pixel - detection->pixels[i]).norm();
+      }
+      return true;
+    };
+    if (!residuals()) return missing("board: pose behind the camera");
+    // Corners the pose does not fit (a shadow edge or an occluder across their window)
+    // beyond kOutlierSd robust sd of the residuals are dropped and the pose refitted.
+    int outliers = 0;
+    for (int pass = 0; pass < 3; ++pass) {
+      std::vector<double> sorted = r_px;
+      std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+      // The median of |r| for a 2D Gaussian residual of sd s per coordinate is 1.177 s.
+      const double limit = kOutlierSd * std::max(sorted[static_cast<std::size_t>(n / 2)] / 1.177,
+                                                 kSigmaFloorPx);
+      std::vector<cv::Point3d> o;
+      std::vector<cv::Point2d> im;
+      pmcal::BoardDetection kept = *detection;
+      kept.ids.clear();
+      kept.pixels.clear();
+      for (int i = 0; i < n; ++i) {
+        if (r_px[static_cast<std::size_t>(i)] > limit) continue;
+        o.push_back(object[static_cast<std::size_t>(i)]);
+        im.push_back(image[static_cast<std::size_t>(i)]);
+        kept.ids.push_back(detection->ids[i]);
+        kept.pixels.push_back(detection->pixels[i]);
+      }
+      const int dropped = n - static_cast<int>(o.size());
+      if (dropped == 0 || static_cast<int>(o.size()) < std::max(6, n - n / 4)) break;
+      outliers += dropped;
+      object = std::move(o);
+      image = std::move(im);
+      *detection = std::move(kept);
+      n = static_cast<int>(object.size());
+      r_px.resize(static_cast<std::size_t>(n));
+      try {
+        cv::solvePnPRefineLM(object, image, I, cv::noArray(), rvec, tvec);
+      } catch (const cv::Exception& e) {
+        return missing(fmt::format("board: PnP refinement failed ({})", e.what()));
+      }
+      if (!residuals()) return missing("board: pose behind the camera");
     }
+    if (detection->dropped_glare + detection->dropped_shadow + outliers > 0)
+      report.missing.push_back(fmt::format(
+          "board: {} corners dropped ({} in glare, {} in deep shadow, {} off the pose fit)",
+          detection->dropped_glare + detection->dropped_shadow + outliers,
+          detection->dropped_glare, detection->dropped_shadow, outliers));
+    double ss_px = 0.0;
+    for (const double r : r_px) ss_px += r * r;
     const double rms_px = std::sqrt(ss_px / n);
     if (!std::isfinite(rms_px) || rms_px > kMaxRmsPx)
       return missing(

@@ -47,12 +47,119 @@ bool is_uniform(const cv::Mat& grey) {
   return sd[0] < 5.0;
 }
 
+/// Half-size of the refinement window: a fraction of the squares' spacing, 2 to 12 px.
+int window_half(float spacing_px, double fraction) {
+  return std::clamp(static_cast<int>(std::lround(fraction * spacing_px)), 2, 12);
+}
+
 /// Sub-pixel refinement with a window that stays within one square.
 void refine(const cv::Mat& grey, std::vector<cv::Point2f>& corners, float spacing_px,
             double fraction = 0.4) {
-  const int half = std::clamp(static_cast<int>(std::lround(fraction * spacing_px)), 2, 12);
+  const int half = window_half(spacing_px, fraction);
   cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
+}
+
+/// The image with its local contrast normalised: (I - local mean) / local sd, over a
+/// box of 2 * radius + 1 px, mapped to 128 +- 48 grey levels. Shadows and glare change the
+/// light slowly across the board; the squares' contrast survives them.
+cv::Mat normalise_contrast(const cv::Mat& grey, int radius) {
+  cv::Mat f, mean, mean_sq;
+  grey.convertTo(f, CV_32F);
+  const cv::Size box(2 * radius + 1, 2 * radius + 1);
+  cv::boxFilter(f, mean, CV_32F, box, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  cv::boxFilter(f.mul(f), mean_sq, CV_32F, box, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  cv::Mat sd;
+  cv::sqrt(cv::max(mean_sq - mean.mul(mean), 0.0), sd);
+  cv::Mat out;
+  cv::Mat(128.0 + 48.0 * (f - mean) / (sd + 4.0)).convertTo(out, CV_8U);
+  return out;
+}
+
+/// Grey level from which a pixel is saturated, and the largest saturated fraction of a
+/// corner's refinement window: glare clips the light squares and its own gradient pulls
+/// cornerSubPix. A corner whose window spans (5th to 95th percentile) fewer grey levels
+/// than kMinContrast, or than kMinRelativeContrast of the board's median corner, lies in
+/// deep shadow (or glare washing out its dark squares): too noisy or biased to trust.
+constexpr int kSaturated = 250;
+constexpr double kMaxSaturatedFraction = 0.02;
+constexpr double kMinContrast = 15.0;
+constexpr double kMinRelativeContrast = 0.35;
+
+/// Drops from `det` the corners in glare or in deep shadow, counting them.
+void screen_corners(const cv::Mat& grey, int half, BoardDetection& det) {
+  const std::size_t n = det.ids.size();
+  std::vector<double> contrast(n, 0.0);
+  std::vector<bool> glare(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int u = static_cast<int>(std::lround(det.pixels[i].x()));
+    const int v = static_cast<int>(std::lround(det.pixels[i].y()));
+    const cv::Rect window =
+        cv::Rect(u - half, v - half, 2 * half + 1, 2 * half + 1) & cv::Rect(0, 0, grey.cols, grey.rows);
+    if (window.area() == 0) continue;
+    std::array<int, 256> histogram{};
+    for (int y = window.y; y < window.y + window.height; ++y) {
+      const unsigned char* row = grey.ptr<unsigned char>(y);
+      for (int x = window.x; x < window.x + window.width; ++x) ++histogram[row[x]];
+    }
+    int saturated = 0;
+    for (int g = kSaturated; g < 256; ++g) saturated += histogram[static_cast<std::size_t>(g)];
+    glare[i] = saturated > kMaxSaturatedFraction * window.area();
+    const auto percentile = [&](double q) {
+      int seen = 0;
+      for (int g = 0; g < 256; ++g)
+        if ((seen += histogram[static_cast<std::size_t>(g)]) >= q * window.area()) return g;
+      return 255;
+    };
+    contrast[i] = percentile(0.95) - percentile(0.05);
+  }
+  std::vector<double> sorted = contrast;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
+  const double least = n > 0 ? std::max(kMinContrast, kMinRelativeContrast * sorted[n / 2]) : 0.0;
+  BoardDetection kept;
+  kept.dropped_glare = det.dropped_glare;
+  kept.dropped_shadow = det.dropped_shadow;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (glare[i]) {
+      ++kept.dropped_glare;
+    } else if (contrast[i] < least) {
+      ++kept.dropped_shadow;
+    } else {
+      kept.ids.push_back(det.ids[i]);
+      kept.pixels.push_back(det.pixels[i]);
+    }
+  }
+  det = std::move(kept);
+}
+
+/// Local normalisation radius for a frame: about two squares of the smallest boards found.
+int normalisation_radius(const cv::Mat& grey) {
+  return std::max(8, std::max(grey.cols, grey.rows) / 40);
+}
+
+/// chessboard_grid_is_smooth() over the triples of corners all `held`.
+bool grid_is_smooth_where(const std::vector<Eigen::Vector2d>& pixels, const std::vector<bool>& held,
+                          int cols, int rows) {
+  const auto at = [&](int r, int c) -> const Eigen::Vector2d& {
+    return pixels[static_cast<size_t>(r * cols + c)];
+  };
+  const auto has = [&](int r, int c) { return held[static_cast<size_t>(r * cols + c)]; };
+  const auto smooth = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                         const Eigen::Vector2d& c) {
+    const double spacing = 0.5 * ((b - a).norm() + (c - b).norm());
+    return (a - 2 * b + c).norm() / 2 <= std::max(2.0, 0.15 * spacing);
+  };
+  for (int r = 0; r < rows; ++r)
+    for (int c = 1; c + 1 < cols; ++c)
+      if (has(r, c - 1) && has(r, c) && has(r, c + 1) &&
+          !smooth(at(r, c - 1), at(r, c), at(r, c + 1)))
+        return false;
+  for (int c = 0; c < cols; ++c)
+    for (int r = 1; r + 1 < rows; ++r)
+      if (has(r - 1, c) && has(r, c) && has(r + 1, c) &&
+          !smooth(at(r - 1, c), at(r, c), at(r + 1, c)))
+        return false;
+  return true;
 }
 
 /// Smallest distance between grid neighbours (row-major cols x rows grid).
@@ -152,6 +259,19 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
     used = 1.0;
     found = cv::findChessboardCornersSB(grey, pattern, g, cv::CALIB_CB_NORMALIZE_IMAGE);
   }
+  // A shadow or glare across the board defeats the search's global normalisation: the
+  // copy again with its local contrast normalised, then the full image so.
+  if (!found && seconds_since(t0) + seconds_since(t_small) < 0.5 * budget_s) {
+    used = scale;
+    found = cv::findChessboardCornersSB(normalise_contrast(small, normalisation_radius(small)),
+                                        pattern, g, 0);
+    if (!found && scale < 0.9 && affordable &&
+        seconds_since(t0) + predicted_s < 0.5 * budget_s) {
+      used = 1.0;
+      found = cv::findChessboardCornersSB(normalise_contrast(grey, normalisation_radius(grey)),
+                                          pattern, g, 0);
+    }
+  }
   if (!found || g.size() != static_cast<size_t>(spec.cols * spec.rows)) return std::nullopt;
   if (seconds_since(t0) > budget_s) return std::nullopt;
   for (cv::Point2f& p : g)
@@ -169,6 +289,7 @@ std::optional<BoardDetection> detect_chessboard(const cv::Mat& grey, const Board
   // The detector can return a grid with a few corners on the wrong squares (seen once on a
   // board turned by 45 degrees: one row 26 px off); refinement does not mend that.
   if (!chessboard_grid_is_smooth(det.pixels, spec.cols, spec.rows)) return std::nullopt;
+  screen_corners(grey, window_half(spacing, 0.4), det);
   return det;
 }
 
@@ -180,6 +301,19 @@ std::optional<BoardDetection> detect_charuco(const cv::Mat& grey, const BoardSpe
   std::vector<std::vector<cv::Point2f>> markers, rejected;
   std::vector<int> marker_ids;
   cv::aruco::detectMarkers(grey, board->dictionary, markers, marker_ids, params, rejected);
+  // Markers lost to shadow or glare: looked for again with the local contrast normalised.
+  if (marker_ids.size() < board->ids.size() && seconds_since(t0) < 0.5 * budget_s) {
+    std::vector<std::vector<cv::Point2f>> more, more_rejected;
+    std::vector<int> more_ids;
+    cv::aruco::detectMarkers(normalise_contrast(grey, normalisation_radius(grey)),
+                             board->dictionary, more, more_ids, params, more_rejected);
+    for (std::size_t i = 0; i < more_ids.size(); ++i)
+      if (std::find(marker_ids.begin(), marker_ids.end(), more_ids[i]) == marker_ids.end() &&
+          std::find(board->ids.begin(), board->ids.end(), more_ids[i]) != board->ids.end()) {
+        marker_ids.push_back(more_ids[i]);
+        markers.push_back(more[i]);
+      }
+  }
   if (marker_ids.empty() || seconds_since(t0) > budget_s) return std::nullopt;
   cv::aruco::refineDetectedMarkers(grey, board, markers, marker_ids, rejected);
   std::vector<cv::Point2f> corners;
@@ -217,6 +351,7 @@ std::optional<BoardDetection> detect_charuco(const cv::Mat& grey, const BoardSpe
     det.pixels.emplace_back(corners[i].x, corners[i].y);
   }
   if (det.ids.size() < 4) return std::nullopt;
+  screen_corners(grey, window_half(spacing, 0.4 * (spec.square - spec.marker) / spec.square), det);
   return det;
 }
 
@@ -279,22 +414,31 @@ std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSp
     return board.at<unsigned char>(static_cast<int>(std::lround(y)),
                                    static_cast<int>(std::lround(x))) < 128;
   };
+  // Corners that fail (in glare, in deep shadow, or pulled away) are dropped, not the
+  // board, as long as half of them hold.
   double dark_sum = 0.0, light_sum = 0.0;
+  int counted = 0;
   std::vector<std::array<double, 4>> seen(g.size());
   std::vector<std::array<bool, 4>> dark(g.size());
+  std::vector<bool> held(g.size(), true);
   for (std::size_t i = 0; i < g.size(); ++i) {
     if (!std::isfinite(g[i].x) || !std::isfinite(g[i].y) ||
-        cv::norm(g[i] - start[i]) > 0.4 * spacing)
-      return std::nullopt;
+        cv::norm(g[i] - start[i]) > 0.4 * spacing) {
+      held[i] = false;
+      continue;
+    }
     for (int k = 0; k < 4; ++k) {
       seen[i][k] = grey_at(square_centres[4 * i + static_cast<std::size_t>(k)] + shift);
       dark[i][k] = printed_dark(i, k);
       (dark[i][k] ? dark_sum : light_sum) += seen[i][k];
     }
+    ++counted;
   }
-  const double contrast = (light_sum - dark_sum) / (2.0 * static_cast<double>(g.size()));
+  if (counted == 0) return std::nullopt;
+  const double contrast = (light_sum - dark_sum) / (2.0 * counted);
   if (!(contrast > 10.0)) return std::nullopt;
   for (std::size_t i = 0; i < g.size(); ++i) {
+    if (!held[i]) continue;
     double darkest_light = 255.0, lightest_dark = 0.0;
     for (int k = 0; k < 4; ++k) {
       if (dark[i][k])
@@ -302,14 +446,25 @@ std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSp
       else
         darkest_light = std::min(darkest_light, seen[i][k]);
     }
-    if (darkest_light - lightest_dark < 0.3 * contrast) return std::nullopt;
+    if (darkest_light - lightest_dark < 0.3 * contrast) held[i] = false;
   }
   BoardDetection det;
+  std::vector<Eigen::Vector2d> all(g.size());
   for (std::size_t i = 0; i < g.size(); ++i) {
-    det.ids.push_back(static_cast<int>(i));
-    det.pixels.emplace_back(g[i].x, g[i].y);
+    all[i] = Eigen::Vector2d(g[i].x, g[i].y);
+    if (held[i]) {
+      det.ids.push_back(static_cast<int>(i));
+      det.pixels.push_back(all[i]);
+    } else if (std::isfinite(g[i].x) && std::isfinite(g[i].y) &&
+               grey_at(g[i]) >= kSaturated) {
+      ++det.dropped_glare;
+    } else {
+      ++det.dropped_shadow;
+    }
   }
-  if (!chessboard_grid_is_smooth(det.pixels, spec.cols, spec.rows)) return std::nullopt;
+  if (2 * det.ids.size() < g.size()) return std::nullopt;
+  if (!grid_is_smooth_where(all, held, spec.cols, spec.rows)) return std::nullopt;
+  screen_corners(grey, window_half(spacing, 0.4), det);
   return det;
 }
 
@@ -317,21 +472,7 @@ std::optional<BoardDetection> chessboard_near(const cv::Mat& grey, const BoardSp
 
 bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int cols, int rows) {
   assert(pixels.size() == static_cast<size_t>(cols * rows));
-  const auto at = [&](int r, int c) -> const Eigen::Vector2d& {
-    return pixels[static_cast<size_t>(r * cols + c)];
-  };
-  const auto smooth = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                         const Eigen::Vector2d& c) {
-    const double spacing = 0.5 * ((b - a).norm() + (c - b).norm());
-    return (a - 2 * b + c).norm() / 2 <= std::max(2.0, 0.15 * spacing);
-  };
-  for (int r = 0; r < rows; ++r)
-    for (int c = 1; c + 1 < cols; ++c)
-      if (!smooth(at(r, c - 1), at(r, c), at(r, c + 1))) return false;
-  for (int c = 0; c < cols; ++c)
-    for (int r = 1; r + 1 < rows; ++r)
-      if (!smooth(at(r - 1, c), at(r, c), at(r + 1, c))) return false;
-  return true;
+  return grid_is_smooth_where(pixels, std::vector<bool>(pixels.size(), true), cols, rows);
 }
 
 std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec& spec,

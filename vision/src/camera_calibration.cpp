@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -54,6 +55,23 @@ Correspondences find_corners(const BoardSpec& spec, const std::vector<Calibratio
   return c;
 }
 
+/// Largest angle (deg) between the board normals z_T of two views.
+double orientation_spread_deg(const std::vector<cv::Mat>& rvecs) {
+  std::vector<cv::Vec3d> normals;
+  for (const cv::Mat& r : rvecs) {
+    cv::Mat R;
+    cv::Rodrigues(r, R);
+    R.convertTo(R, CV_64F);
+    normals.emplace_back(R.at<double>(0, 2), R.at<double>(1, 2), R.at<double>(2, 2));
+  }
+  double widest = 0.0;
+  for (std::size_t i = 0; i < normals.size(); ++i)
+    for (std::size_t j = i + 1; j < normals.size(); ++j)
+      widest = std::max(widest, std::atan2(cv::norm(normals[i].cross(normals[j])),
+                                           normals[i].dot(normals[j])));
+  return widest * 180.0 / M_PI;
+}
+
 }  // namespace
 
 cv::Mat read_grey_image(const std::filesystem::path& file) {
@@ -101,13 +119,22 @@ CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<Cali
   PMCAL_THROW_UNLESS(std::isfinite(rms) && cv::checkRange(K) && cv::checkRange(D), NumericalError,
                      "camera calibration gave a non-finite result (rms {})", rms);
 
+  K.convertTo(K, CV_64F);
+  D.convertTo(D, CV_64F);
   CameraCalibration out;
+  out.orientation_spread_deg = orientation_spread_deg(rvecs);
+  PMCAL_THROW_UNLESS(
+      out.orientation_spread_deg >= options.min_orientation_spread_deg, InputError,
+      "the {} usable views of board '{}' are too alike in orientation: their board planes are "
+      "within {:.1f} deg of each other (least {:.0f} deg), which leaves the focal length and the "
+      "board's distance undetermined (fx {:.0f} px came out); add views with the board tilted by "
+      "20 to 40 deg about different axes",
+      c.views.size(), spec.text(), out.orientation_spread_deg, options.min_orientation_spread_deg,
+      K.at<double>(0, 0));
   out.skipped = c.skipped;
   CameraModel& camera = out.camera;
   camera.width = c.size.width;
   camera.height = c.size.height;
-  K.convertTo(K, CV_64F);
-  D.convertTo(D, CV_64F);
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col) camera.K(r, col) = K.at<double>(r, col);
   const cv::Mat d = D.reshape(1, static_cast<int>(D.total()));
@@ -122,8 +149,19 @@ CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<Cali
     stats.per_view_rms_px.push_back(per_view.at<double>(i));
   const int n_sd = std::min(static_cast<int>(sd_intrinsics.total()),
                             4 + static_cast<int>(camera.distortion.size()));
+  // OpenCV 4.6 estimates the residual variance as the sum of squares over (N - k), N the
+  // corners and k the unknowns, where there are 2N residuals: rescaled to (2N - k).
+  double corners = 0.0;
+  for (const auto& view : c.image) corners += static_cast<double>(view.size());
+  double unknowns = 6.0 * static_cast<double>(c.views.size());
+  sd_intrinsics.convertTo(sd_intrinsics, CV_64F);
+  for (int i = 0; i < static_cast<int>(sd_intrinsics.total()); ++i)
+    unknowns += sd_intrinsics.at<double>(i) > 0.0;  // fixed ones have sd 0
+  // (Not with --release-object, whose board points add unknowns: OpenCV's sd kept.)
+  const double rescale =
+      !options.release_object && corners > unknowns ? std::sqrt((corners - unknowns) / (2.0 * corners - unknowns)) : 1.0;
   stats.intrinsics_sd.resize(n_sd);
-  for (int i = 0; i < n_sd; ++i) stats.intrinsics_sd[i] = sd_intrinsics.at<double>(i);
+  for (int i = 0; i < n_sd; ++i) stats.intrinsics_sd[i] = rescale * sd_intrinsics.at<double>(i);
   for (const cv::Point3f& p : new_object) stats.board_points_T.emplace_back(p.x, p.y, p.z);
   sd_object.convertTo(sd_object, CV_64F);
   for (int i = 0; i + 2 < static_cast<int>(sd_object.total()); i += 3)

@@ -45,9 +45,13 @@ BoardSpec parse_board_spec(std::string_view spec);
 cv::Mat board_image(const BoardSpec& spec, double pixels_per_metre);
 
 /// Detected inner corners: ids index BoardSpec::corners(), pixels sub-pixel refined.
+/// Corners found but not trusted are dropped and counted: in glare (saturated pixels in
+/// their refinement window) or in deep shadow (too little contrast there).
 struct BoardDetection {
   std::vector<int> ids;
   std::vector<Eigen::Vector2d> pixels;
+  int dropped_glare = 0;
+  int dropped_shadow = 0;
 };
 
 /// Whether a detected chessboard grid (row-major, cols x rows pixels) is smooth: along every
@@ -56,8 +60,9 @@ struct BoardDetection {
 /// put on the wrong square breaks it.
 bool chessboard_grid_is_smooth(const std::vector<Eigen::Vector2d>& pixels, int cols, int rows);
 
-/// Finds the board in an 8-bit grey image. nullopt when it is not found, or only
-/// partly for a chessboard, or when `time_budget_s` (CPU seconds of the calling
+/// Finds the board in an 8-bit grey image; where uneven light defeats the search, again in
+/// a copy with its local contrast normalised. nullopt when it is not found, or only
+/// partly for a chessboard (before dropping corners in glare or shadow), or when `time_budget_s` (CPU seconds of the calling
 /// thread) runs out (a fast pre-check
 /// rejects images without a board first).
 std::optional<BoardDetection> detect_board(const cv::Mat& grey, const BoardSpec& spec,

@@ -95,3 +95,6 @@ add_dependencies(test_methods pmcal_identifier_jacobian pmcal_identifier_ikm pmc
 pmcal_add_test(test_board_light SOURCES test_board_light.cpp LIBS pmcal::vision pmcal::kernel_i4)
 add_dependencies(test_board_light pmcal_observer_board)
 pmcal_add_test(test_camera_presets SOURCES test_camera_presets.cpp LIBS pmcal::vision)
+pmcal_add_test(test_renderer_realism SOURCES test_renderer_realism.cpp LIBS pmcal::vision pmcal::kernel_i4
+  pmcal::kernel_gough pmcal::kernel_h4)
+add_dependencies(test_renderer_realism pmcal_mechanism_i4)

@@ -5,9 +5,10 @@
 //
 //   build/bin/bench_camera_accuracy [trials, default 20] [views per trial, default 11] [preset]
 //
-// preset: plain (default), fx-lab or fx-workshop: a soft shadow edge and a glare blob across
-// the board, vignetting and JPEG drawn over each view (tests/image_effects.hpp; workshop with
-// blur 1 px and noise 2 grey levels).
+// preset: plain (default), lab or workshop (the renderer's realism presets), or fx-lab or
+// fx-workshop: a soft shadow edge and a glare blob across the board, vignetting and JPEG drawn
+// over each plain view (tests/image_effects.hpp; workshop with blur 1 px and noise 2 grey
+// levels).
 // Per intrinsic: RMS error over trials, mean reported sd, and RMS of error / sd (near 1
 // when the sd is honest: calibrate_camera rescales OpenCV 4.6's sd to the residual count,
 // opencv#19803); the fraction of trials within 3 sd; then the RMS reprojection error and
@@ -79,8 +80,10 @@ int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 20;
   const int views = argc > 2 ? std::atoi(argv[2]) : 11;
   const std::string preset = argc > 3 ? argv[3] : "plain";
-  if (preset != "plain" && preset != "fx-lab" && preset != "fx-workshop") {
-    std::fprintf(stderr, "unknown preset '%s': plain, fx-lab or fx-workshop\n", preset.c_str());
+  const bool effects = preset == "fx-lab" || preset == "fx-workshop";
+  if (!effects && preset != "plain" && preset != "lab" && preset != "workshop") {
+    std::fprintf(stderr, "unknown preset '%s': plain, lab, workshop, fx-lab or fx-workshop\n",
+                 preset.c_str());
     return 1;
   }
   pmcal::CameraModel truth = pmcal::paper_camera();
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
   options.blur_sigma_px = 0.7;
   options.noise_sd = 1.0;
   if (preset == "fx-workshop") options.blur_sigma_px = 1.0, options.noise_sd = 2.0;
+  if (!effects) options.realism = pmcal::parse_realism(preset);
 
   const char* names[] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
   const double true_values[kN] = {truth.K(0, 0),       truth.K(1, 1),       truth.K(0, 2),
@@ -113,7 +117,7 @@ int main(int argc, char** argv) {
       if (!X_CT) continue;
       options.seed = 100 * static_cast<std::uint64_t>(trial) + static_cast<std::uint64_t>(v);
       pmcal::Rendering r = pmcal::render_board(truth, spec, *X_CT, options);
-      if (preset != "plain") {
+      if (effects) {
         std::vector<cv::Point2f> px;
         for (const Eigen::Vector2d& p : r.corner_pixels)
           px.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));

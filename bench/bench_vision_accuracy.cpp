@@ -33,16 +33,19 @@
 #include "h4_kernel.hpp"
 #include "i4_kernel.hpp"
 #include "image_effects.hpp"
+#include <opencv2/imgcodecs.hpp>
+
 #include "pmcal/vision/observer.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
 
 namespace {
 
-/// Image presets of the board table: `plain` is the scene's rendering; `fx-lab` and
-/// `fx-workshop` draw a shadow edge and a glare blob across the board, vignetting and JPEG
-/// over it (tests/image_effects.hpp), workshop with more blur and noise too.
-const char* const kBoardPresets[] = {"plain", "fx-lab", "fx-workshop"};
+/// Image presets of the board table: `plain`, `lab` and `workshop` are the renderer's
+/// (render: {realism: ...}); `fx-lab` and `fx-workshop` draw a shadow edge and a glare blob
+/// across the board, vignetting and JPEG over a plain rendering (tests/image_effects.hpp),
+/// workshop with more blur and noise too.
+const char* const kBoardPresets[] = {"plain", "lab", "workshop", "fx-lab", "fx-workshop"};
 
 /// The board observer (camera pose known) against the renderer's truth, per mechanism and
 /// preset, over `seeds`
@@ -81,8 +84,11 @@ void board_accuracy(int poses, int seeds) {
     context.setup->X_CB.prerotate(Eigen::AngleAxisd(0.001, Eigen::Vector3d::UnitX()));
     const pmcal::PoseBox box = model->workspace_box();
     for (const char* preset : kBoardPresets) {
-      const bool effects = std::string(preset) != "plain";
-      const bool workshop = std::string(preset) == "fx-workshop";
+      const std::string p = preset;
+      const char* only = std::getenv("PMCAL_BENCH_ONLY");  // e.g. "i4:workshop"
+      if (only != nullptr && std::string(only) != std::string(name) + ":" + p) continue;
+      const bool effects = p.rfind("fx-", 0) == 0;
+      const bool workshop = p == "fx-workshop";
       std::vector<double> pos, chi2;
       double rot_ss = 0;
       int found = 0, tried = 0, beyond = 0, dropped = 0;
@@ -101,6 +107,7 @@ void board_accuracy(int poses, int seeds) {
           pmcal::RenderOptions options = file.render;
           options.seed = rng();
           if (workshop) options.blur_sigma_px = 1.0, options.noise_sd = 2.0;
+          if (!effects) options.realism = pmcal::parse_realism(p);
           pmcal::Rendering r;
           try {
             r = pmcal::render(scene, options);
@@ -119,7 +126,16 @@ void board_accuracy(int poses, int seeds) {
           sample.image = std::to_string(k);
           sample.q = scene.q;
           const pmcal::ObserverReport report = board->observe(context, r.image, sample, nullptr);
-          if (!sample.board) continue;
+          if (!sample.board) {
+            if (std::getenv("PMCAL_BENCH_WHY") != nullptr) {  // why, and the image, to look at
+              for (const std::string& line : report.missing)
+                std::printf("  %s %s pose %d: %s\n", name, preset, k, line.c_str());
+              cv::imwrite(std::string("/tmp/board_missing_") + name + "_" + preset + "_" +
+                              std::to_string(seed) + "_" + std::to_string(k) + ".png",
+                          r.image);
+            }
+            continue;
+          }
           ++found;
           for (const std::string& line : report.missing)
             if (line.find("corners dropped") != std::string::npos)

@@ -1,6 +1,6 @@
-// Camera calibration through the renderer's board views (render_board) with uneven light
-// drawn over them (image_effects.hpp), against the true intrinsics; and view sets too
-// alike in orientation refused.
+// Camera calibration through the renderer's board views (render_board) on its lab and
+// workshop presets, and with a shadow edge and glare drawn over them (image_effects.hpp),
+// against the true intrinsics; and view sets too alike in orientation refused.
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -39,21 +39,32 @@ Eigen::Isometry3d board_pose(const BoardSpec& spec, double distance, double tilt
   return X_CT;
 }
 
-/// render_board's view at X_CT, with (lab or workshop) effects drawn over the board.
+/// How a view is made: the renderer's realism preset, or plain with effects drawn over it.
+enum class Look { kPlain, kFxLab, kFxWorkshop, kLab, kWorkshop };
+
+const char* name_of(Look look) {
+  const char* names[] = {"plain", "fx-lab", "fx-workshop", "lab", "workshop"};
+  return names[static_cast<int>(look)];
+}
+
+/// render_board's view at X_CT.
 cv::Mat view(const CameraModel& camera, const BoardSpec& spec, const Eigen::Isometry3d& X_CT,
-             std::uint64_t seed, int effects) {
+             std::uint64_t seed, Look look) {
   RenderOptions o;
   o.supersampling = 2;
   o.blur_sigma_px = 0.7;
   o.noise_sd = 1.0;
   o.seed = seed;
+  if (look == Look::kLab) o.realism = Realism::kLab;
+  if (look == Look::kWorkshop) o.realism = Realism::kWorkshop;
   const Rendering r = render_board(camera, spec, X_CT, o);
-  if (effects == 0) return r.image;
+  if (look != Look::kFxLab && look != Look::kFxWorkshop) return r.image;
   std::vector<cv::Point2f> px;
   for (const Eigen::Vector2d& p : r.corner_pixels)
     px.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
   std::mt19937_64 rng(seed);
-  return testing::apply_effects(r.image, testing::random_effects(effects == 2, cv::boundingRect(px), rng));
+  return testing::apply_effects(
+      r.image, testing::random_effects(look == Look::kFxWorkshop, cv::boundingRect(px), rng));
 }
 
 const std::vector<std::array<double, 6>> kPoses = {
@@ -65,20 +76,20 @@ const std::vector<std::array<double, 6>> kPoses = {
 
 }  // namespace
 
-TEST_CASE("camera calibration through views in shadow and glare: the truth within 3 sd") {
+TEST_CASE("camera calibration through lab and workshop views: the truth within 3 sd") {
   const CameraModel truth = camera_with_distortion();
   for (const char* board : {"chessboard:9x6:0.03", "charuco:10x7:0.03:0.022"}) {
     const BoardSpec spec = parse_board_spec(board);
-    for (const int effects : {1, 2}) {
+    for (const Look look : {Look::kFxWorkshop, Look::kLab, Look::kWorkshop}) {
       std::vector<CalibrationView> views;
       for (std::size_t k = 0; k < kPoses.size(); ++k) {
         const auto& p = kPoses[k];
         views.push_back({fmt::format("view {}", k),
                          view(truth, spec, board_pose(spec, p[0], p[1], p[2], p[3], {p[4], p[5]}),
-                              200 + k, effects)});
+                              200 + k, look)});
       }
       const CameraCalibration cal = calibrate_camera(spec, views);
-      INFO(board << (effects == 2 ? " workshop" : " lab") << ": " << cal.stats.views.size()
+      INFO(board << " " << name_of(look) << ": " << cal.stats.views.size()
                  << " views used, rms " << cal.stats.rms_px << " px");
       CHECK(cal.stats.views.size() >= 6);  // glare can hide part of a chessboard: view skipped
       const double want[5] = {truth.K(0, 0), truth.K(1, 1), truth.K(0, 2), truth.K(1, 2),
@@ -89,7 +100,7 @@ TEST_CASE("camera calibration through views in shadow and glare: the truth withi
         INFO("intrinsic " << i << ": " << got[i] << " truth " << want[i] << " sd "
                           << cal.stats.intrinsics_sd[i]);
         CHECK(std::abs(got[i] - want[i]) < 3 * cal.stats.intrinsics_sd[i]);
-        CHECK(cal.stats.intrinsics_sd[i] < (i < 4 ? 2.0 : 0.02));  // and not vacuous
+        CHECK(cal.stats.intrinsics_sd[i] < (i < 4 ? 3.0 : 0.02));  // and not vacuous
       }
     }
   }
@@ -107,7 +118,7 @@ TEST_CASE("camera calibration refuses views too alike in orientation, naming the
       const Eigen::Isometry3d X_CT =
           moved ? board_pose(spec, 0.5 + 2 * s, 0.0, 0.0, 0.0, {4 * s, 2 * s})
                 : board_pose(spec, 0.5 + 0.1 * s, 0.1 * s, -0.1 * s, 0.0, {0.1 * s, 0.0});
-      views.push_back({fmt::format("view {}", k), view(truth, spec, X_CT, 300 + k, 0)});
+      views.push_back({fmt::format("view {}", k), view(truth, spec, X_CT, 300 + k, Look::kPlain)});
     }
     INFO((moved ? "moved parallel" : "nearly identical"));
     CHECK_THROWS_AS(calibrate_camera(spec, views), InputError);

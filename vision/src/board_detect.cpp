@@ -77,12 +77,16 @@ cv::Mat normalise_contrast(const cv::Mat& grey, int radius) {
 }
 
 /// Grey level from which a pixel is saturated, and the largest saturated fraction of a
-/// corner's refinement window: glare clips the light squares and its own gradient pulls
-/// cornerSubPix. A corner whose window spans (5th to 95th percentile) fewer grey levels
+/// corner's refinement window: a glare blob clips part of the squares and its own gradient
+/// pulls cornerSubPix. A corner whose window spans (5th to 95th percentile) fewer grey levels
 /// than kMinContrast, or than kMinRelativeContrast of the board's median corner, lies in
 /// deep shadow (or glare washing out its dark squares): too noisy or biased to trust.
 constexpr int kSaturated = 250;
 constexpr double kMaxSaturatedFraction = 0.02;
+/// Unless the saturated pixels are the light squares clipped alike: at most 60 % of the
+/// window (the dark squares not reached), their centroid within 0.25 half-window of the corner.
+constexpr double kMaxClippedFraction = 0.6;
+constexpr double kMaxClipOffCentre = 0.25;
 constexpr double kMinContrast = 15.0;
 constexpr double kMinRelativeContrast = 0.35;
 
@@ -102,9 +106,19 @@ void screen_corners(const cv::Mat& grey, int half, BoardDetection& det) {
       const unsigned char* row = grey.ptr<unsigned char>(y);
       for (int x = window.x; x < window.x + window.width; ++x) ++histogram[row[x]];
     }
+    // Light squares clipped alike (a glossy board, an exposure set for the background) leave
+    // the corner where it is, by symmetry: the saturated pixels then centre on it.
     int saturated = 0;
-    for (int g = kSaturated; g < 256; ++g) saturated += histogram[static_cast<std::size_t>(g)];
-    glare[i] = saturated > kMaxSaturatedFraction * window.area();
+    double du = 0.0, dv = 0.0;
+    for (int y = window.y; y < window.y + window.height; ++y) {
+      const unsigned char* row = grey.ptr<unsigned char>(y);
+      for (int x = window.x; x < window.x + window.width; ++x)
+        if (row[x] >= kSaturated) ++saturated, du += x - det.pixels[i].x(), dv += y - det.pixels[i].y();
+    }
+    const double fraction = static_cast<double>(saturated) / window.area();
+    const double off_centre = saturated > 0 ? std::hypot(du, dv) / saturated : 0.0;
+    glare[i] = fraction > kMaxSaturatedFraction &&
+               (fraction > kMaxClippedFraction || off_centre > kMaxClipOffCentre * half);
     const auto percentile = [&](double q) {
       int seen = 0;
       for (int g = 0; g < 256; ++g)

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -469,11 +470,21 @@ TEST_CASE("near a predicted pose a board is found at the renderer's true corners
     CHECK_FALSE(detect_board_near(render(scene, without).image, scene.board, scene.camera, r.X_CT,
                                   kBudget));
     if (scene.board.type == BoardSpec::Type::kChessboard) {
-      // A chessboard is found whole or not at all: a bright rod across two of its corners.
+      // A bright rod across two of its corners: they fail the four-squares test and are
+      // dropped, the rest are found at their true pixels.
       cv::Mat crossed = r.image.clone();
-      const Eigen::Vector2d a = r.corner_pixels[0], b = r.corner_pixels[scene.board.cols + 1];
+      const int hit = scene.board.cols + 1;
+      const Eigen::Vector2d a = r.corner_pixels[0], b = r.corner_pixels[static_cast<std::size_t>(hit)];
       cv::line(crossed, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), cv::Scalar(230), 3);
-      CHECK_FALSE(detect_board_near(crossed, scene.board, scene.camera, r.X_CT, kBudget));
+      const auto partial = detect_board_near(crossed, scene.board, scene.camera, r.X_CT, kBudget);
+      REQUIRE(partial);
+      CHECK(std::find(partial->ids.begin(), partial->ids.end(), 0) == partial->ids.end());
+      CHECK(std::find(partial->ids.begin(), partial->ids.end(), hit) == partial->ids.end());
+      CHECK(partial->ids.size() + 4 >= all);
+      CHECK(static_cast<std::size_t>(partial->dropped_glare + partial->dropped_shadow) +
+                partial->ids.size() ==
+            all);
+      CHECK(rms_error(*partial, r.corner_pixels) < 0.1);
     }
     cv::Mat noise(r.image.size(), CV_8U);
     cv::RNG rng(7);

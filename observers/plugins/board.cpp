@@ -22,7 +22,7 @@ using pmcal::ObserverReport;
 /// Reprojection RMS above this (px) rejects a pose.
 constexpr double kMaxRmsPx = 1.0;
 /// Residual sd floor (px): corner bias the residuals cannot show, and finite weights at no noise.
-constexpr double kSigmaFloorPx = 0.02;
+constexpr double kSigmaFloorPx = 0.03;
 /// The two IPPE solutions of a planar board are told apart when their sums of
 /// squared residuals differ by this many residual variances (chi-square units).
 constexpr double kAmbiguityChi2 = 16.0;

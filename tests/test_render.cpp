@@ -12,6 +12,7 @@
 
 #include "builtin_kernels.hpp"
 #include "cli_helpers.hpp"
+#include "i4_render_scene.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
@@ -19,27 +20,10 @@
 
 namespace fs = std::filesystem;
 using namespace pmcal;
+using testing::i4_model;
+using testing::i4_scene;
 
 namespace {
-
-const i4::I4Model& i4_model() {
-  static const i4::I4Model model;
-  return model;
-}
-
-/// The built-in I4 scene at pose X, noise-free unless the options say otherwise.
-Scene i4_scene(const Eigen::Vector4d& X) {
-  const SceneFile file = default_scene("i4");
-  Scene scene;
-  scene.model = &i4_model();
-  scene.xi = i4_model().nominal().values();
-  scene.q = i4_model().ikm(scene.xi, X);
-  scene.setup.X_CB = file.X_BC.inverse();
-  scene.setup.X_ET = file.X_ET;
-  scene.camera = file.camera;
-  scene.board = file.board;
-  return scene;
-}
 
 RenderOptions clean(int supersampling = 4) {
   RenderOptions o;

@@ -5,32 +5,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include "builtin_kernels.hpp"
+#include "i4_render_scene.hpp"
 #include "pmcal/vision/renderer.hpp"
 #include "pmcal/vision/scene_file.hpp"
 #include "pmcal_catch.hpp"
 
 using namespace pmcal;
+using testing::i4_model;
+using testing::i4_scene;
 
 namespace {
-
-const i4::I4Model& i4_model() {
-  static const i4::I4Model model;
-  return model;
-}
-
-/// The built-in I4 scene at pose X.
-Scene i4_scene(const Eigen::Vector4d& X) {
-  const SceneFile file = default_scene("i4");
-  Scene scene;
-  scene.model = &i4_model();
-  scene.xi = i4_model().nominal().values();
-  scene.q = i4_model().ikm(scene.xi, X);
-  scene.setup.X_CB = file.X_BC.inverse();
-  scene.setup.X_ET = file.X_ET;
-  scene.camera = file.camera;
-  scene.board = file.board;
-  return scene;
-}
 
 /// FNV-1a over the pixels.
 std::uint64_t checksum(const cv::Mat& image) {

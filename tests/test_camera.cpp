@@ -722,6 +722,9 @@ TEST_CASE("calibrate_camera on images in memory: truth within 3 sd, boardless vi
   // Two usable views are too few; a view of another size is named.
   const std::vector<CalibrationView> two(views.begin(), views.begin() + 2);
   CHECK_THROWS_WITH(calibrate_camera(spec, two), Catch::Contains("found in 2 usable images"));
+  // ... and the views skipped are named in the refusal, since no result lists them.
+  const std::vector<CalibrationView> two_and_grey = {views[0], views[1], views.back()};
+  CHECK_THROWS_WITH(calibrate_camera(spec, two_and_grey), Catch::Contains("(skipped: grey"));
   std::vector<CalibrationView> mixed(views.begin(), views.begin() + 3);
   mixed.push_back({"small", cv::Mat(100, 100, CV_8U, cv::Scalar(0))});
   CHECK_THROWS_WITH(calibrate_camera(spec, mixed), Catch::Contains("image 'small' is 100 x 100"));

@@ -1,6 +1,7 @@
 #include "pmcal/vision/camera_calibration.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -93,8 +94,10 @@ CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<Cali
                                    const CameraCalibrationOptions& options) {
   const Correspondences c = find_corners(spec, views, options);
   PMCAL_THROW_UNLESS(c.views.size() >= 3, InputError,
-                     "board '{}' found in {} usable images; camera calibration needs at least 3",
-                     spec.text(), c.views.size());
+                     "board '{}' found in {} usable images; camera calibration needs at least 3{}",
+                     spec.text(), c.views.size(),
+                     c.skipped.empty() ? std::string()
+                                       : fmt::format(" (skipped: {})", fmt::join(c.skipped, ", ")));
   const int flags = options.fix_k3 ? cv::CALIB_FIX_K3 : 0;
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12);
   cv::Mat K, D, sd_intrinsics, sd_extrinsics, per_view, sd_object;

@@ -254,25 +254,12 @@ void draw(const CameraModel& camera, const BoardSpec& board, const std::vector<C
 
   // Visible fraction of each rod axis: samples inside the image whose ray from C meets
   // no other rod and not the board before it.
-  constexpr int kVisibilitySamples = 100;
-  for (std::size_t k = 0; k < cylinders.size(); ++k) {
-    int visible = 0;
-    for (int s = 0; s < kVisibilitySamples; ++s) {
-      const Eigen::Vector3d p =
-          cylinders[k].A + (cylinders[k].L * (s + 0.5) / kVisibilitySamples) * cylinders[k].u;
-      const std::optional<Eigen::Vector2d> px =
-          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
-      if (!px || px->x() < -0.5 || px->y() < -0.5 || px->x() > camera.width - 0.5 ||
-          px->y() > camera.height - 0.5)
-        continue;
-      bool hidden = false;
-      for (std::size_t j = 0; j < cylinders.size() && !hidden; ++j)
-        hidden = j != k && intersect(cylinders[j], p, nullptr) < 1.0;
-      if (!hidden && plate) hidden = intersect(*plate, p, nullptr) < 1.0;
-      if (!hidden) ++visible;
-    }
-    out.rods[k].visible_fraction = static_cast<double>(visible) / kVisibilitySamples;
-  }
+  for (std::size_t k = 0; k < cylinders.size(); ++k)
+    out.rods[k].visible_fraction = visible_fraction(camera, cylinders[k], [&](const Eigen::Vector3d& p) {
+      for (std::size_t j = 0; j < cylinders.size(); ++j)
+        if (j != k && intersect(cylinders[j], p, nullptr) < 1.0) return true;
+      return plate && intersect(*plate, p, nullptr) < 1.0;
+    });
 
   // Optics and sensor: blur, then noise, then 8-bit.
   if (options.blur_sigma_px > 0.0)

@@ -129,6 +129,23 @@ inline Eigen::Vector3d ray(const CameraModel& camera, double x, double y) {
   return {n.x(), n.y(), 1.0};
 }
 
+/// RodTruth::visible_fraction: of 100 points evenly spread along the axis of `rod`, those
+/// inside the image that `hidden(p)` (something on the ray from C to p first) leaves seen.
+template <typename Hidden>
+double visible_fraction(const CameraModel& camera, const Cylinder& rod, const Hidden& hidden) {
+  constexpr int kSamples = 100;
+  int visible = 0;
+  for (int s = 0; s < kSamples; ++s) {
+    const Eigen::Vector3d p = rod.A + (rod.L * (s + 0.5) / kSamples) * rod.u;
+    const std::optional<Eigen::Vector2d> px = p.z() > kMinDepth ? camera.project(p) : std::nullopt;
+    if (!px || px->x() < -0.5 || px->y() < -0.5 || px->x() > camera.width - 0.5 ||
+        px->y() > camera.height - 0.5)
+      continue;
+    if (!hidden(p)) ++visible;
+  }
+  return static_cast<double>(visible) / kSamples;
+}
+
 }  // namespace pmcal::render_detail
 
 namespace pmcal::render_detail {

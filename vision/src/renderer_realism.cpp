@@ -418,21 +418,10 @@ void draw_realistic(const CameraModel& camera, const BoardSpec& board,
 
   // Visible fraction of each rod axis: inside the image, its ray from C meeting no
   // other rod, no body and not the board before it.
-  constexpr int kVisibilitySamples = 100;
-  for (std::size_t k = 0; k < cylinders.size(); ++k) {
-    int visible = 0;
-    for (int s = 0; s < kVisibilitySamples; ++s) {
-      const Eigen::Vector3d p =
-          cylinders[k].A + (cylinders[k].L * (s + 0.5) / kVisibilitySamples) * cylinders[k].u;
-      const std::optional<Eigen::Vector2d> px =
-          p.z() > kMinDepth ? camera.project(p) : std::nullopt;
-      if (!px || px->x() < -0.5 || px->y() < -0.5 || px->x() > camera.width - 0.5 ||
-          px->y() > camera.height - 0.5)
-        continue;
-      if (!world.blocked(Eigen::Vector3d::Zero(), p, 1.0, static_cast<int>(k))) ++visible;
-    }
-    out.rods[k].visible_fraction = static_cast<double>(visible) / kVisibilitySamples;
-  }
+  for (std::size_t k = 0; k < cylinders.size(); ++k)
+    out.rods[k].visible_fraction = visible_fraction(camera, cylinders[k], [&](const Eigen::Vector3d& p) {
+      return world.blocked(Eigen::Vector3d::Zero(), p, 1.0, static_cast<int>(k));
+    });
   out.image = optics_and_sensor(radiance, depth, look, options.blur_sigma_px, options.noise_sd);
 }
 

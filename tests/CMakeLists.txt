@@ -110,3 +110,14 @@ pmcal_add_test(test_camera_presets SOURCES test_camera_presets.cpp LIBS pmcal::v
 pmcal_add_test(test_renderer_realism SOURCES test_renderer_realism.cpp LIBS pmcal::vision pmcal::kernel_i4
   pmcal::kernel_gough pmcal::kernel_h4)
 add_dependencies(test_renderer_realism pmcal_mechanism_i4)
+
+# The bad-input catalogue (tests/bad_inputs/README.md): one ctest per kind of input.
+file(GLOB bad_input_kinds LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/*")
+foreach(kind_dir IN LISTS bad_input_kinds)
+  get_filename_component(kind "${kind_dir}" NAME)
+  if(IS_DIRECTORY "${kind_dir}" AND NOT kind STREQUAL "common")
+    add_test(NAME "bad_inputs: ${kind}"
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_cases.sh" "$<TARGET_FILE:pmcal>"
+              "${kind_dir}" "${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/common")
+  endif()
+endforeach()

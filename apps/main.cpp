@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 
 #ifndef PMCAL_VERSION
 #define PMCAL_VERSION "unknown"
@@ -42,9 +43,17 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  pmcal::install_interrupt_handlers();
+  int status = 0;
   try {
     for (const CLI::App* sub : app.get_subcommands())
-      if (auto it = actions.find(sub); it != actions.end()) return it->second();
+      if (auto it = actions.find(sub); it != actions.end()) {
+        status = it->second();
+        break;
+      }
+  } catch (const pmcal::Interrupted& e) {
+    std::cerr << "pmcal: " << e.what() << "; no output was written or replaced\n";
+    return e.exit_status();
   } catch (const pmcal::Error& e) {
     std::cerr << "pmcal: error: " << e.what() << '\n';
     return 1;
@@ -52,5 +61,10 @@ int main(int argc, char** argv) {
     std::cerr << "pmcal: internal error: " << e.what() << '\n';
     return 3;
   }
-  return 0;
+  // A signal during the last step (printing) still says the run did not end normally.
+  if (const int s = pmcal::interrupt_signal(); s != 0 && status == 0) {
+    std::cerr << "pmcal: " << pmcal::Interrupted(s).what() << " (after the output was written)\n";
+    return 128 + s;
+  }
+  return status;
 }

@@ -6,6 +6,7 @@ add_library(pmcal_core SHARED
   src/check_mechanism.cpp
   src/csv.cpp
   src/error.cpp
+  src/interrupt.cpp
   src/io.cpp
   src/mechanism.cpp
   src/observations.cpp

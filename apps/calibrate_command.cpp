@@ -147,6 +147,19 @@ std::string result_yaml(const MechanismModel& model, const ParameterSet& nominal
   return out;
 }
 
+/// The files written with the result file (renamed into place before it), with a
+/// 64-bit FNV-1a hash of each: a reader can tell a result from a mixed set.
+std::string companions_yaml(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::string out = "outputs:  # written with this file, which is put in place last\n";
+  for (const auto& [name, content] : files) {
+    if (content.empty()) continue;
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (const unsigned char c : content) h = (h ^ c) * 0x100000001b3ull;
+    out += fmt::format("  - {{file: \"{}\", fnv1a64: \"{:016x}\"}}\n", name, h);
+  }
+  return out;
+}
+
 /// Validation through the method's camera pose, or, for a method that estimates
 /// none, the one located from the identification set's board poses.
 CalibrationValidation validate(const MechanismModel& model, const ParameterSet& nominal,
@@ -230,12 +243,13 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     const ParameterSet nominal =
         from_urdf ? import_urdf(*model, geometry_file) : load_geometry(*model, geometry_file);
     check_joint_strokes(data, nominal, geometry_file.string());
+    // Checked and locked before the long work; the files are staged, then renamed beside
+    // each other, result.yaml last (docs/formats.md "Outputs").
+    OutputTransaction tx(opt->output, {.kind = OutputKind::kFiles, .what = "result file"});
     const std::filesystem::path out_dir = opt->output.parent_path().empty() ? "." : opt->output.parent_path();
-    PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
-                       "output folder '{}' does not exist", out_dir.string());
-
-    const std::filesystem::path geometry_out =
-        out_dir / (opt->output.stem().string() + "-geometry.yaml");
+    const std::string geometry_name = opt->output.stem().string() + "-geometry.yaml";
+    const std::string urdf_name = opt->output.stem().string() + ".urdf";
+    const std::filesystem::path geometry_out = out_dir / geometry_name;
     const auto method = load_method(globals.loader(), opt->method);
     method->check_supports(*model);
     MethodOptions method_options;
@@ -244,12 +258,14 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     const CalibrationValidation v = validate(*model, nominal, r, data.samples);
 
     // Everything is formatted before the first file is written.
-    const std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
     const std::string calibrated = r.geometry.to_yaml();
     const std::string urdf = from_urdf ? urdf_string(*model, r.geometry) : "";
-    write_file_atomically(opt->output, result);
-    write_file_atomically(geometry_out, calibrated);
-    if (from_urdf) write_file_atomically(out_dir / (opt->output.stem().string() + ".urdf"), urdf);
+    std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
+    result += companions_yaml({{geometry_name, calibrated}, {urdf_name, urdf}});
+    tx.write(geometry_name, calibrated);
+    if (from_urdf) tx.write(urdf_name, urdf);
+    tx.write(opt->output.filename(), result);
+    tx.commit();
 
     print_summary(*model, r, v);
     std::cout << (r.identification ? fmt::format("variance factor {:.3f}; ", r.identification->variance_factor)

@@ -14,6 +14,7 @@
 #include "pmcal/vision/camera.hpp"
 #include "pmcal/vision/camera_calibration.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/io.hpp"
 
 namespace pmcal::cli {
@@ -33,8 +34,10 @@ struct CameraOptions {
 int calibrate(const CameraOptions& opt) {
   const BoardSpec spec = parse_board_spec(opt.board);
   std::vector<CalibrationView> views;
-  for (const std::filesystem::path& file : opt.images)
+  for (const std::filesystem::path& file : opt.images) {
+    throw_if_interrupted();
     views.push_back({file.string(), read_grey_image(file)});
+  }
   CameraCalibrationOptions options;
   options.release_object = opt.release_object;
   options.fix_k3 = opt.fix_k3;
@@ -47,6 +50,7 @@ int calibrate(const CameraOptions& opt) {
                              opt.images.size());
     for (const std::string& m : missed) std::cerr << "  " << m << '\n';
   }
+  throw_if_interrupted();  // a signal during the calibration: no intrinsics file
   write_camera(opt.output, camera, &stats);
 
   const std::vector<std::string>& used = stats.views;

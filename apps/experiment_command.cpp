@@ -23,7 +23,7 @@ struct ExperimentCliOptions {
   int trials = -1, threads = 0;
   long long seed = -1;
   std::string shard;
-  bool keep_images = false, print_default = false;
+  bool keep_images = false, print_default = false, resume = false;
 };
 
 std::pair<int, int> parse_shard(const std::string& s) {
@@ -60,6 +60,8 @@ Action add_experiment_command(CLI::App& app, const Globals& globals) {
       ->expected(1, -1);
   cmd->add_flag("--keep-images", opt->keep_images,
                 "Keep trial 0's images and dataset in REPORT_DIR/trial0");
+  cmd->add_flag("--resume", opt->resume,
+                "Continue an interrupted run to the same -o: its finished trials are not redone");
   cmd->add_flag("--print-default", opt->print_default,
                 "Print the default configuration (of --mechanism, if given) and exit");
   return [&globals, opt]() {
@@ -97,6 +99,7 @@ Action add_experiment_command(CLI::App& app, const Globals& globals) {
     options.threads = opt->threads;
     if (!opt->shard.empty()) std::tie(options.shard, options.shards) = parse_shard(opt->shard);
     options.keep_images = opt->keep_images;
+    options.resume = opt->resume;
     options.progress_bar = tty;
     options.log = &std::cerr;
     PMCAL_THROW_UNLESS(opt->config.empty() || std::filesystem::is_regular_file(opt->config),

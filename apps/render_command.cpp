@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/vision/povray.hpp"
 #include "pmcal/vision/renderer.hpp"
@@ -129,9 +130,11 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
                        opt.scene.string());
   }
 
-  fs::create_directories(opt.out);
+  // Every file goes into a staging folder, put in place whole at the end.
+  OutputTransaction tx(opt.out, {.what = "render folder", .marker = "truth.csv"});
+  const fs::path& dir = tx.staging();
   // POV-Ray's scene files and textures: kept in DIR/povray with --keep-pov, else removed.
-  const fs::path pov_dir = opt.out / (opt.keep_pov ? "povray" : ".povray-work");
+  const fs::path pov_dir = dir / (opt.keep_pov ? "povray" : ".povray-work");
   Scene scene;
   scene.model = model.get();
   scene.xi = xi;
@@ -149,22 +152,24 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
       csv_line({"image", "object", "rod", "rx", "ry", "rz", "tx", "ty", "tz", "ux", "uy", "uz",
                 "mx", "my", "mz", "visible_fraction"});
   for (std::size_t k = 0; k < joints.size(); ++k) {
+    throw_if_interrupted();
     scene.q = joints[k];
     const Rendering r = povray ? render_povray(scene, file.render, opt.povray, pov_dir,
                                                fmt::format("{}", k))
                                : render(scene, file.render);
     const std::string image = fmt::format("{}.png", k);
-    write_png(opt.out / image, r.image);
+    write_png(dir / image, r.image);
     if (opt.overlay_truth)
-      write_png(opt.out / fmt::format("{}_truth.png", k), overlay(r, file.camera));
+      write_png(dir / fmt::format("{}_truth.png", k), overlay(r, file.camera));
     std::vector<std::string> row = {image, "identification"};
     for (Eigen::Index i = 0; i < joints[k].size(); ++i) row.push_back(format_double(joints[k][i]));
     joints_csv += csv_line(row);
     truth += truth_rows(image, r);
   }
   if (povray && !opt.keep_pov) fs::remove_all(pov_dir);
-  write_file_atomically(opt.out / "joints.csv", joints_csv);
-  write_file_atomically(opt.out / "truth.csv", truth);
+  tx.write("joints.csv", joints_csv);
+  tx.write("truth.csv", truth);
+  tx.commit();
   std::cout << fmt::format("rendered {} image(s) to {}\n", joints.size(), opt.out.string());
   return 0;
 }

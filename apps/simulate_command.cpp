@@ -52,10 +52,13 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
     const int threads = opt->threads > 0
                             ? opt->threads
                             : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    std::filesystem::create_directories(opt->output);
+    // The dataset is written whole into a staging folder, then put in place.
+    OutputTransaction tx(opt->output, {.what = "dataset", .marker = "dataset.yaml"});
+    const std::filesystem::path& dir = tx.staging();
     if (spec.images) {
-      render_images(spec, joints, opt->output / "images", threads);
-      write_session_dataset(spec, joints, truth, opt->output, true);
+      render_images(spec, joints, dir / "images", threads);
+      write_session_dataset(spec, joints, truth, dir, true);
+      tx.commit();
       std::cout << fmt::format(
           "{}: {} images rendered to {}; run `pmcal observe {}` for the observations\n",
           spec.model->name(), joints.size(), (opt->output / "images").string(),
@@ -63,7 +66,8 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
     } else {
       const std::vector<Sample> samples =
           direct_observations(spec, joints, spec.noise, spec.seed ^ 0x6e6f697365ull);
-      write_session_dataset(spec, samples, truth, opt->output, false);
+      write_session_dataset(spec, samples, truth, dir, false);
+      tx.commit();
       std::cout << fmt::format("{}: {} samples with direct observations written to {}\n",
                                spec.model->name(), samples.size(), opt->output.string());
     }

@@ -121,3 +121,6 @@ foreach(kind_dir IN LISTS bad_input_kinds)
               "${kind_dir}" "${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/common")
   endif()
 endforeach()
+pmcal_add_test(test_outputs SOURCES test_outputs.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_outputs pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian pmcal_identifier_ikm
+  pmcal_identifier_legs pmcal_method_legs4 pmcal_observer_board pmcal_observer_legs)

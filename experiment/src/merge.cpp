@@ -19,6 +19,7 @@ using json = nlohmann::json;
 std::string merge_experiments(const std::vector<fs::path>& dirs, const fs::path& out,
                               std::ostream* log) {
   PMCAL_THROW_UNLESS(!dirs.empty(), InputError, "--merge: no shard folder given");
+  OutputTransaction tx(out, {.what = "experiment report", .marker = "results.json"});
   json merged;
   json all = json::array();
   std::set<int> seen;
@@ -73,8 +74,9 @@ std::string merge_experiments(const std::vector<fs::path>& dirs, const fs::path&
   merged["trials"] = all;
   merged["shard"] = {{"index", 1}, {"count", 1}};
   merged["run"] = {{"merged_from", dirs.size()}, {"wall_seconds_sum", wall}};
-  fs::create_directories(out);
-  return internal::write_report(merged, out, log);
+  const std::string text = internal::write_report(merged, tx.staging(), log);
+  tx.commit();
+  return text;
 }
 
 }  // namespace pmcal

@@ -13,6 +13,7 @@
 
 #include "campaign.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/experiment/experiment.hpp"
 #include "pmcal/identification/simulate.hpp"
@@ -35,6 +36,64 @@ using internal::vec;
 using internal::vec3;
 
 namespace {
+
+/// What an interrupted campaign keeps in its partial report folder (--resume): one
+/// CBOR file per finished trial (exact doubles, NaN included) and the campaign's
+/// identity, written atomically.
+class TrialStore {
+ public:
+  TrialStore(fs::path dir, const json& identity, bool resume, std::ostream* log);
+  std::optional<json> load(const std::string& name) const;
+  void save(const std::string& name, const json& value) const;
+  void remove() const;
+  int loaded() const { return loaded_; }
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path dir_;
+  mutable std::atomic<int> loaded_{0};
+};
+
+TrialStore::TrialStore(fs::path dir, const json& identity, bool resume, std::ostream* log)
+    : dir_(std::move(dir)) {
+  const fs::path file = dir_ / "campaign.json";
+  const std::string text = identity.dump(1) + "\n";
+  if (resume && fs::is_regular_file(file)) {
+    PMCAL_THROW_UNLESS(read_text_file(file) == text, InputError,
+                       "--resume: '{}' is a partial run of another campaign (its configuration, "
+                       "seed, trials, shard or pmcal version differ); run without --resume to "
+                       "start over",
+                       dir_.parent_path().string());
+    return;
+  }
+  if (resume && log)
+    *log << "--resume: no interrupted run of this report to resume; starting from the first trial\n";
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  write_file_atomically(file, text);
+}
+
+std::optional<json> TrialStore::load(const std::string& name) const {
+  const fs::path file = dir_ / (name + ".cbor");
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  const std::string bytes = read_text_file(file);
+  try {
+    json value = json::from_cbor(bytes.begin(), bytes.end());
+    ++loaded_;
+    return value;
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("--resume: '{}' is damaged ({}); run without --resume",
+                                 file.string(), e.what()));
+  }
+}
+
+void TrialStore::save(const std::string& name, const json& value) const {
+  const std::vector<std::uint8_t> bytes = json::to_cbor(value);
+  write_file_atomically(dir_ / (name + ".cbor"),
+                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void TrialStore::remove() const { fs::remove_all(dir_); }
 
 /// The configuration as results.json records it.
 json config_json(const ExperimentConfig& config, int images) {
@@ -251,7 +310,7 @@ void add_truth_figures(const Campaign& c, const NoiseLevels& base, json& results
 
 /// The Monte Carlo trials of this shard, direct path: index 1 + level * trials + r.
 std::vector<json> run_monte_carlo(const Campaign& c, const ExperimentOptions& options,
-                                  const NoiseLevels& base, int threads) {
+                                  const NoiseLevels& base, int threads, const TrialStore& store) {
   const ExperimentConfig& config = *c.config;
   const SessionSpec& spec = config.session;
   std::vector<int> mine;
@@ -271,13 +330,21 @@ std::vector<json> run_monte_carlo(const Campaign& c, const ExperimentOptions& op
   const auto work = [&] {
     for (std::size_t k = next++; k < mine.size(); k = next++) {
       try {
+        throw_if_interrupted();
         const int i = mine[k];
-        const int level = (i - 1) / std::max(1, config.trials);
-        const double scale = config.noise_scales[static_cast<std::size_t>(level)];
-        const std::vector<Sample> samples = direct_observations(
-            spec, c.joints, internal::scaled(base, scale, config.noise_scaled),
-            internal::trial_seed(spec.seed, static_cast<std::uint64_t>(i)));
-        trials[k] = run_trial(c, i, level, scale, samples, "direct", !spec.images && i == detail_index);
+        const std::string name = fmt::format("trial-{:06d}", i);
+        if (auto done = store.load(name)) {
+          trials[k] = std::move(*done);
+        } else {
+          const int level = (i - 1) / std::max(1, config.trials);
+          const double scale = config.noise_scales[static_cast<std::size_t>(level)];
+          const std::vector<Sample> samples = direct_observations(
+              spec, c.joints, internal::scaled(base, scale, config.noise_scaled),
+              internal::trial_seed(spec.seed, static_cast<std::uint64_t>(i)));
+          trials[k] = run_trial(c, i, level, scale, samples, "direct", !spec.images && i == detail_index);
+          throw_if_interrupted();  // a trial cut short by the signal is not kept
+          store.save(name, trials[k]);
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
@@ -292,6 +359,62 @@ std::vector<json> run_monte_carlo(const Campaign& c, const ExperimentOptions& op
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
   return trials;
+}
+
+/// Trial 0 through the images, or as an interrupted run of the campaign left it.
+ImageTrial image_trial(const PluginLoader& loader, const Campaign& c, const ExperimentOptions& options,
+                       int threads, std::vector<std::string>& warnings, const TrialStore& store) {
+  ImageTrial out;
+  if (auto done = store.load("trial-000000")) {
+    out.trial = std::move((*done)["trial"]);
+    out.timing = std::move((*done)["timing"]);
+    if (const json& m = (*done)["matched"]; !m.is_null())
+      out.matched = NoiseLevels{m["board_position"].get<double>(), m["board_angle"].get<double>(),
+                                m["leg_direction"].get<double>(), m["leg_moment"].get<double>()};
+    for (const auto& w : (*done)["warnings"]) warnings.push_back(w.get<std::string>());
+    return out;
+  }
+  out = run_image_trial(loader, c, options, threads, warnings);
+  throw_if_interrupted();
+  store.save("trial-000000", {{"trial", out.trial},
+                              {"timing", out.timing},
+                              {"matched", out.matched ? noise_json(*out.matched) : json()},
+                              {"warnings", warnings}});
+  return out;
+}
+
+/// The phases after the set-up, written into options.report_dir (the staging folder).
+void run_phases(const PluginLoader& loader, Campaign& c, const ExperimentOptions& options,
+                int threads, json& results, json& run, const TrialStore& store) {
+  const SessionSpec& spec = c.config->session;
+  std::ostream* log = options.log;
+  c.combinations = campaign_combinations(c);
+
+  // Base noise: trial 0 through the images and the observers, or the configured levels.
+  NoiseLevels base = spec.noise;
+  json trial0;
+  std::vector<std::string> warnings;
+  if (spec.images) {
+    ImageTrial image = image_trial(loader, c, options, threads, warnings, store);
+    if (image.matched) base = *image.matched;
+    trial0 = std::move(image.trial);
+    run["image_trial"] = std::move(image.timing);
+  }
+  for (const auto& w : warnings)
+    if (log) *log << "warning: " << w << '\n';
+  results["warnings"] = warnings;
+  results["base_noise"] = noise_json(base);
+  results["noise_source"] =
+      spec.images && c.config->noise_matched ? "matched to the observers of trial 0" : "configured";
+  add_truth_figures(c, base, results);
+
+  std::vector<json> trials = run_monte_carlo(c, options, base, threads, store);
+  json all = json::array();
+  if (spec.images && options.shard == 1) all.push_back(trial0);
+  for (auto& t : trials) all.push_back(std::move(t));
+  results["trials"] = all;
+  results["shard"] = {{"index", options.shard}, {"count", options.shards}};
+  if (store.loaded() > 0) run["resumed_trials"] = store.loaded();
 }
 
 }  // namespace
@@ -323,44 +446,49 @@ std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& c
     c.methods[m]->check_supports(*c.model);
   }
   c.joints = session_joints(spec);
-  fs::create_directories(options.report_dir);
+  // The report is written into REPORT_DIR's staging folder and replaces a previous
+  // report whole at the end (no stale plots); finished trials are kept there for --resume.
+  OutputTransaction tx(options.report_dir, {.what = "experiment report",
+                                            .marker = "results.json",
+                                            .keep_partial = options.resume});
+  ExperimentOptions staged = options;
+  staged.report_dir = tx.staging();
 
   json results;
   results["pmcal_version"] = PMCAL_VERSION;
   results["opencv_version"] = CV_VERSION;
   results["ceres_version"] = CERES_VERSION_STRING;
   results["config"] = config_json(config, static_cast<int>(c.joints.size()));
+  const json identity = {{"config", results["config"]},
+                         {"pmcal_version", PMCAL_VERSION},
+                         {"shard", {options.shard, options.shards}}};
+  const TrialStore store = [&] {
+    try {
+      return TrialStore(tx.staging() / ".resume", identity, options.resume, log);
+    } catch (const InputError&) {
+      tx.keep();  // another campaign's partial run: not ours to delete
+      throw;
+    }
+  }();
   json run;
   run["threads"] = threads;
-  c.combinations = campaign_combinations(c);
-
-  // Base noise: trial 0 through the images and the observers, or the configured levels.
-  NoiseLevels base = spec.noise;
-  json trial0;
-  std::vector<std::string> warnings;
-  if (spec.images) {
-    ImageTrial image = run_image_trial(loader, c, options, threads, warnings);
-    if (image.matched) base = *image.matched;
-    trial0 = std::move(image.trial);
-    run["image_trial"] = std::move(image.timing);
+  try {
+    run_phases(loader, c, staged, threads, results, run, store);
+    run["wall_seconds"] = seconds_since(t_start);
+    results["run"] = run;
+    store.remove();
+    const std::string text = internal::write_report(results, tx.staging(), log);
+    tx.commit();
+    return text;
+  } catch (const Interrupted&) {
+    tx.keep();
+    if (log && fs::is_directory(store.dir()))
+      *log << fmt::format("{} finished trial(s) kept in '{}'; the same command with --resume "
+                          "continues the campaign\n",
+                          std::distance(fs::directory_iterator(store.dir()), fs::directory_iterator()) - 1,
+                          tx.staging().string());
+    throw;
   }
-  for (const auto& w : warnings)
-    if (log) *log << "warning: " << w << '\n';
-  results["warnings"] = warnings;
-  results["base_noise"] = noise_json(base);
-  results["noise_source"] =
-      spec.images && config.noise_matched ? "matched to the observers of trial 0" : "configured";
-  add_truth_figures(c, base, results);
-
-  std::vector<json> trials = run_monte_carlo(c, options, base, threads);
-  json all = json::array();
-  if (spec.images && options.shard == 1) all.push_back(trial0);
-  for (auto& t : trials) all.push_back(std::move(t));
-  results["trials"] = all;
-  results["shard"] = {{"index", options.shard}, {"count", options.shards}};
-  run["wall_seconds"] = seconds_since(t_start);
-  results["run"] = run;
-  return internal::write_report(results, options.report_dir, log);
 }
 
 }  // namespace pmcal

@@ -5,11 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
 
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/io.hpp"
 
 #ifndef PMCAL_INSTALL_DATADIR
@@ -475,8 +481,30 @@ std::optional<fs::path> find_script() {
   return std::nullopt;
 }
 
+/// Runs `command` with /bin/sh in its own process group and returns its exit status
+/// (-1: it died of a signal). std::system() would ignore SIGINT in pmcal meanwhile;
+/// here a signal stops the child and throws Interrupted.
 int shell(const std::string& command) {
-  const int status = std::system(command.c_str());
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return -1;
+    if (interrupt_signal() != 0) {
+      ::kill(-pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+      throw_if_interrupted();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  throw_if_interrupted();
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -502,7 +530,7 @@ std::string make_plots(const fs::path& dir) {
   const fs::path log = dir / "plots.log";
   const int rc = shell(fmt::format("'{}' '{}' '{}' > '{}' 2>&1", python, script->string(),
                                    dir.string(), log.string()));
-  if (rc != 0) return fmt::format("the plotting script failed (exit {}); see {}", rc, log.string());
+  if (rc != 0) return fmt::format("the plotting script failed (exit {}); see plots.log in the report", rc);
   std::error_code ec;
   fs::remove(log, ec);
   return "";

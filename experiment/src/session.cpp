@@ -12,6 +12,7 @@
 
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/observers/legs/edge_search.hpp"
 #include "pmcal/observers/legs/legs_observer.hpp"
@@ -405,6 +406,7 @@ void render_images(const SessionSpec& spec, const std::vector<Sample>& joints, c
   const auto work = [&] {
     for (std::size_t k = next++; k < joints.size(); k = next++) {
       try {
+        throw_if_interrupted();
         Scene scene;
         scene.model = spec.model.get();
         scene.xi = spec.truth.values();

@@ -8,10 +8,19 @@
 #include <Eigen/SVD>
 
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 
 namespace pmcal {
 
 namespace {
+
+/// Aborts a solve once a signal was received (pmcal/core/interrupt.hpp).
+class InterruptCallback : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return interrupt_signal() != 0 ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+};
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -286,8 +295,12 @@ Identification identify(const ParameterSet& start, const std::vector<ResidualBlo
   solver.parameter_tolerance = 1e-14;
   solver.gradient_tolerance = 1e-16;
   solver.num_threads = 1;
+  // SIGINT/SIGTERM: the solver stops at the next iteration, and the run unwinds.
+  InterruptCallback interrupt_callback;
+  solver.callbacks.push_back(&interrupt_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
+  throw_if_interrupted();
   PMCAL_THROW_UNLESS(summary.IsSolutionUsable() && xi.allFinite() && nu.allFinite(), NumericalError,
                      "identification of '{}' failed: {}", start.mechanism(), summary.message);
   out.solver_report = summary.BriefReport();

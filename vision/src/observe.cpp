@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/interrupt.hpp"
 #include "pmcal/core/camera_pose.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/vision/observer.hpp"
@@ -40,6 +41,7 @@ void parallel_for(int n, int threads, const Body& body) {
   const auto work = [&] {
     for (int k = next++; k < n; k = next++) {
       try {
+        throw_if_interrupted();  // SIGINT/SIGTERM: no further image
         body(k);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(mutex);

@@ -65,12 +65,17 @@ struct ExperimentOptions {
   int threads = 0;                    ///< 0: all cores
   int shard = 1, shards = 1;          ///< run trials i with i % shards == shard - 1
   bool keep_images = false;           ///< keep trial 0's dataset in REPORT_DIR/trial0
+  /// Reuse the trials an interrupted run of the same campaign kept in REPORT_DIR's
+  /// partial folder (.REPORT_DIR.partial); without it, that folder is cleared.
+  bool resume = false;
   bool progress_bar = false;          ///< redraw a bar (a TTY), else sparse lines
   std::ostream* log = nullptr;        ///< progress and timings (stderr)
 };
 
 /// Runs the campaign, writes REPORT_DIR (results.json, CSV tables, report.md and,
 /// when python3 and matplotlib are there, PNG plots) and returns the printed tables.
+/// The report replaces a previous one whole (OutputTransaction); a signal throws
+/// Interrupted and keeps the finished trials for options.resume.
 std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& config,
                            const ExperimentOptions& options);
 

@@ -1,0 +1,2 @@
+#!/bin/sh
+echo "not a folder" > "$1/plain_file"

@@ -1,0 +1,3 @@
+#!/bin/sh
+mkdir -p "$1/home"
+echo "my notes" > "$1/home/notes.txt"

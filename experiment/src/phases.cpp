@@ -462,22 +462,22 @@ std::string run_experiment(const PluginLoader& loader, const ExperimentConfig& c
   const json identity = {{"config", results["config"]},
                          {"pmcal_version", PMCAL_VERSION},
                          {"shard", {options.shard, options.shards}}};
-  const TrialStore store = [&] {
-    try {
-      return TrialStore(tx.staging() / ".resume", identity, options.resume, log);
-    } catch (const InputError&) {
-      tx.keep();  // another campaign's partial run: not ours to delete
-      throw;
-    }
-  }();
+  std::optional<TrialStore> opened;
+  try {
+    opened.emplace(tx.staging() / ".resume", identity, options.resume, log);
+  } catch (const InputError&) {
+    tx.keep();  // another campaign's partial run: not ours to delete
+    throw;
+  }
+  const TrialStore& store = *opened;
   json run;
   run["threads"] = threads;
   try {
     run_phases(loader, c, staged, threads, results, run, store);
     run["wall_seconds"] = seconds_since(t_start);
     results["run"] = run;
-    store.remove();
     const std::string text = internal::write_report(results, tx.staging(), log);
+    store.remove();  // last: a signal during the report keeps the trials for --resume
     tx.commit();
     return text;
   } catch (const Interrupted&) {

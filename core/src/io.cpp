@@ -85,8 +85,12 @@ OutputTransaction::OutputTransaction(const fs::path& target, OutputOptions optio
   PMCAL_THROW_UNLESS(target_.has_parent_path() && target_ != target_.root_path(), InputError,
                      "{} '{}': cannot replace the root folder", what, target.string());
   const fs::path parent = target_.parent_path();
+  // The folder as it is resolved (through symbolic links), as the user wrote it if the same.
+  const fs::path written = fs::absolute(display_).parent_path();
   const fs::path shown_parent =
-      display_.has_parent_path() ? display_.parent_path() : fs::path(".");
+      written.lexically_normal() == parent.lexically_normal() && display_.has_parent_path()
+          ? display_.parent_path()
+          : parent;
   PMCAL_THROW_UNLESS(fs::exists(parent), InputError,
                      "{} '{}': its folder '{}' does not exist (pmcal creates the {}, not the "
                      "folders above it)",
@@ -186,7 +190,13 @@ void OutputTransaction::commit() {
     }
   } else {
     std::vector<fs::path> names;
-    for (const auto& entry : fs::directory_iterator(staging_)) names.push_back(entry.path().filename());
+    for (const auto& entry : fs::directory_iterator(staging_)) {
+      names.push_back(entry.path().filename());
+      const fs::path to = target_.parent_path() / names.back();
+      PMCAL_THROW_UNLESS(!fs::is_directory(to), InputError,
+                         "{} '{}': '{}' is a folder, where pmcal writes a file", options_.what,
+                         display_.string(), to.string());
+    }
     std::sort(names.begin(), names.end());
     std::stable_partition(names.begin(), names.end(),
                           [&](const fs::path& n) { return n != target_.filename(); });

@@ -1,0 +1,2 @@
+#!/bin/sh
+mkdir -p "$1/result-geometry.yaml"

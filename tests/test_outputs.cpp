@@ -286,7 +286,7 @@ TEST_CASE("a reused report folder holds only the new campaign's files", "[output
   CHECK(listing(parent) == std::vector<std::string>{"c.yaml", "report"});
 }
 
-TEST_CASE("SIGINT stops an experiment; --resume gives the figures of an uninterrupted run",
+TEST_CASE("SIGINT stops an experiment, and --resume gives the figures of an uninterrupted run",
           "[outputs][cli][signal]") {
   const fs::path parent = fresh("resume"), report = parent / "report", whole = parent / "whole";
   const int trials = 40;
@@ -333,7 +333,7 @@ TEST_CASE("SIGINT stops an experiment; --resume gives the figures of an uninterr
   CHECK_FALSE(fs::exists(report / ".resume"));
 }
 
-TEST_CASE("SIGTERM stops pmcal simulate while it renders; nothing is left", "[outputs][cli][signal]") {
+TEST_CASE("SIGTERM stops pmcal simulate while it renders, and nothing is left", "[outputs][cli][signal]") {
   const fs::path parent = fresh("sigterm"), dataset = parent / "dataset";
   const fs::path scene = testing::write_file(
       parent, "scene.yaml",

@@ -82,6 +82,11 @@ OutputTransaction::OutputTransaction(const fs::path& target, OutputOptions optio
   target_ = fs::weakly_canonical(fs::absolute(target), ec);
   PMCAL_THROW_UNLESS(!ec, InputError, "{} '{}': {}", what, target.string(), ec.message());
   if (target_.filename().empty()) target_ = target_.parent_path();
+  // weakly_canonical leaves a dangling symbolic link as it is: renaming onto it would fail last.
+  PMCAL_THROW_UNLESS(!fs::is_symlink(target_), InputError,
+                     "{} '{}' is a symbolic link to '{}', which does not exist: remove the link "
+                     "or create what it points to",
+                     what, target.string(), fs::read_symlink(target_, ec).string());
   PMCAL_THROW_UNLESS(target_.has_parent_path() && target_ != target_.root_path(), InputError,
                      "{} '{}': cannot replace the root folder", what, target.string());
   const fs::path parent = target_.parent_path();

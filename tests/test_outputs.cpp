@@ -3,6 +3,7 @@
 // PMCAL_FAIL_WRITE, SIGINT/SIGTERM stopping a run without a partial output, and
 // `pmcal experiment --resume` giving the figures of an uninterrupted run.
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -13,8 +14,6 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "cli_helpers.hpp"
 #include "pmcal/core/error.hpp"
@@ -111,7 +110,8 @@ std::pair<int, double> wait_exit(const Child& c, std::chrono::steady_clock::time
   int status = 0;
   for (int k = 0; k < 6000; ++k) {
     if (::waitpid(c.pid, &status, WNOHANG) == c.pid) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
       return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), s};
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -144,8 +144,8 @@ TEST_CASE("a folder output is replaced whole, or left as it was", "[outputs]") {
     tx.write("results.json", "new");
     CHECK(fs::is_regular_file(parent / ".report.partial" / "results.json"));
   }
-  CHECK(contents(target) ==
-        std::map<std::string, std::string>{{"results.json", "old"}, {"stale_plot.png", "old plot"}});
+  CHECK(contents(target) == std::map<std::string, std::string>{{"results.json", "old"},
+                                                               {"stale_plot.png", "old plot"}});
   CHECK(listing(parent) == std::vector<std::string>{"report"});
   {
     OutputTransaction tx(target, options);
@@ -188,10 +188,12 @@ TEST_CASE("files beside each other are renamed into place, the target last", "[o
     tx.write("result.yaml", "new result");
     tx.commit();
   }
-  CHECK(contents(dir) == std::map<std::string, std::string>{{"other.txt", "not ours"},
-                                                            {"result-geometry.yaml", "new geometry"},
-                                                            {"result.yaml", "new result"}});
-  CHECK_THROWS_WITH(OutputTransaction(dir, options), Catch::Contains("is a folder; give a file name"));
+  CHECK(contents(dir) ==
+        std::map<std::string, std::string>{{"other.txt", "not ours"},
+                                           {"result-geometry.yaml", "new geometry"},
+                                           {"result.yaml", "new result"}});
+  CHECK_THROWS_WITH(OutputTransaction(dir, options),
+                    Catch::Contains("is a folder; give a file name"));
 }
 
 TEST_CASE("a second run to one output is refused while the first writes it", "[outputs]") {
@@ -199,10 +201,12 @@ TEST_CASE("a second run to one output is refused while the first writes it", "[o
   const OutputOptions options{.what = "dataset", .marker = "dataset.yaml"};
   {
     OutputTransaction first(target, options);
-    CHECK_THROWS_WITH(OutputTransaction(target, options), Catch::Contains("another pmcal run is writing it"));
+    CHECK_THROWS_WITH(OutputTransaction(target, options),
+                      Catch::Contains("another pmcal run is writing it"));
     // Another process, pmcal simulate, is refused as well, and writes nothing.
     const fs::path scene = testing::write_file(parent, "scene.yaml", session(3));
-    const testing::Run r = run(fmt::format("simulate '{}' -o '{}'", scene.string(), target.string()));
+    const testing::Run r =
+        run(fmt::format("simulate '{}' -o '{}'", scene.string(), target.string()));
     CHECK(r.exit_code == 1);
     CHECK_THAT(r.err, Catch::Contains("another pmcal run is writing it"));
   }
@@ -229,15 +233,16 @@ TEST_CASE("a full disk leaves the previous dataset and result files as they were
   const fs::path parent = fresh("disk_full"), dataset = parent / "dataset";
   const fs::path scene = testing::write_file(parent, "scene.yaml", session(3));
   const fs::path scene2 = testing::write_file(parent, "scene2.yaml", session(4));
-  REQUIRE(run(fmt::format("simulate '{}' -o '{}'", scene.string(), dataset.string())).exit_code == 0);
+  REQUIRE(run(fmt::format("simulate '{}' -o '{}'", scene.string(), dataset.string())).exit_code ==
+          0);
   const auto before = contents(dataset);
   const std::vector<std::string> beside = listing(parent);
   // The k-th file write fails with ENOSPC; the hook is read from the environment.
   for (int k : {1, 3, 6}) {
     INFO("PMCAL_FAIL_WRITE=" << k);
-    const std::string command =
-        fmt::format("env PMCAL_FAIL_WRITE={} '{}' simulate '{}' -o '{}' > /dev/null 2> '{}'", k,
-                    PMCAL_TEST_PMCAL_EXE, scene2.string(), dataset.string(), (parent / "err").string());
+    const std::string command = fmt::format(
+        "env PMCAL_FAIL_WRITE={} '{}' simulate '{}' -o '{}' > /dev/null 2> '{}'", k,
+        PMCAL_TEST_PMCAL_EXE, scene2.string(), dataset.string(), (parent / "err").string());
     const int status = std::system(command.c_str());
     CHECK(WEXITSTATUS(status) == 1);
     CHECK_THAT(read_text_file(parent / "err"), Catch::Contains("No space left on device"));
@@ -248,11 +253,13 @@ TEST_CASE("a full disk leaves the previous dataset and result files as they were
 
   // calibrate: result.yaml and result-geometry.yaml are both old or both new.
   const fs::path result = parent / "result.yaml", geometry = parent / "result-geometry.yaml";
-  REQUIRE(run(fmt::format("calibrate '{}' -o '{}'", dataset.string(), result.string())).exit_code == 0);
+  REQUIRE(run(fmt::format("calibrate '{}' -o '{}'", dataset.string(), result.string())).exit_code ==
+          0);
   const std::string old_result = read_text_file(result), old_geometry = read_text_file(geometry);
   // The result file names its companion with its hash: a mixed pair can be told.
-  CHECK_THAT(old_result, Catch::Contains(fmt::format("{{file: \"result-geometry.yaml\", fnv1a64: \"{}\"}}",
-                                                     fnv1a64(old_geometry))));
+  CHECK_THAT(old_result,
+             Catch::Contains(fmt::format("{{file: \"result-geometry.yaml\", fnv1a64: \"{}\"}}",
+                                         fnv1a64(old_geometry))));
   const std::vector<std::string> with_result = listing(parent);
   for (int k : {1, 2}) {
     const std::string command = fmt::format(
@@ -295,7 +302,8 @@ TEST_CASE("SIGINT stops an experiment, and --resume gives the figures of an unin
               .exit_code == 0);
 
   const fs::path store = parent / ".report.partial" / ".resume";
-  const Child c = spawn(parent, {"experiment", config.string(), "-o", report.string(), "--threads", "1"});
+  const Child c =
+      spawn(parent, {"experiment", config.string(), "-o", report.string(), "--threads", "1"});
   REQUIRE(wait_for_file(c, store / "trial-000005.cbor"));
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(c.pid, SIGINT);
@@ -312,8 +320,8 @@ TEST_CASE("SIGINT stops an experiment, and --resume gives the figures of an unin
   CHECK(kept < trials);
 
   // Another campaign does not resume these trials.
-  const testing::Run other = run(fmt::format("experiment '{}' -o '{}' --seed 9 --resume",
-                                             config.string(), report.string()));
+  const testing::Run other = run(
+      fmt::format("experiment '{}' -o '{}' --seed 9 --resume", config.string(), report.string()));
   CHECK(other.exit_code == 1);
   CHECK_THAT(other.err, Catch::Contains("partial run of another campaign"));
   CHECK(fs::is_regular_file(store / "trial-000005.cbor"));
@@ -333,13 +341,15 @@ TEST_CASE("SIGINT stops an experiment, and --resume gives the figures of an unin
   CHECK_FALSE(fs::exists(report / ".resume"));
 }
 
-TEST_CASE("SIGTERM stops pmcal simulate while it renders, and nothing is left", "[outputs][cli][signal]") {
+TEST_CASE("SIGTERM stops pmcal simulate while it renders, and nothing is left",
+          "[outputs][cli][signal]") {
   const fs::path parent = fresh("sigterm"), dataset = parent / "dataset";
   const fs::path scene = testing::write_file(
       parent, "scene.yaml",
       "mechanism: i4\npose_sets: {base_rotation: 20, base_translation: 20, identification: 20, "
       "validation: 10, line: 5, locked: 0}\nseed: 2\n");
-  const Child c = spawn(parent, {"simulate", scene.string(), "-o", dataset.string(), "--threads", "1"});
+  const Child c =
+      spawn(parent, {"simulate", scene.string(), "-o", dataset.string(), "--threads", "1"});
   REQUIRE(wait_for_file(c, parent / ".dataset.partial" / "images" / "0003.png"));
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(c.pid, SIGTERM);
@@ -360,8 +370,9 @@ TEST_CASE("SIGINT while the report's plotting script runs is not swallowed",
       fmt::format("#!/bin/sh\n[ \"$1\" = -c ] && exit 0\ntouch '{}'\nsleep 60\n",
                   (parent / "plotting").string()));
   fs::permissions(python, fs::perms::owner_all);
-  const Child c = spawn(parent, {"experiment", config.string(), "-o", report.string(), "--threads", "1"},
-                        {{"PMCAL_PYTHON", python.string()}});
+  const Child c =
+      spawn(parent, {"experiment", config.string(), "-o", report.string(), "--threads", "1"},
+            {{"PMCAL_PYTHON", python.string()}});
   REQUIRE(wait_for_file(c, parent / "plotting"));
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(c.pid, SIGINT);

@@ -1,10 +1,10 @@
 #include "pmcal/core/interrupt.hpp"
 
+#include <fmt/format.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstring>
-
-#include <fmt/format.h>
 
 namespace pmcal {
 

@@ -1,5 +1,10 @@
 #include "pmcal/core/io.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cassert>
@@ -10,11 +15,6 @@
 #include <fstream>
 #include <sstream>
 #include <vector>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/interrupt.hpp"
@@ -141,7 +141,8 @@ void OutputTransaction::lock() {
           options_.what, shown, staging_.string()));
     }
     // The folder locked must still be the one at staging_ (not one renamed into place).
-    struct stat held {}, now {};
+    struct stat held {
+    }, now{};
     if (::fstat(fd, &held) != 0 || ::stat(staging_.c_str(), &now) != 0 ||
         held.st_ino != now.st_ino || held.st_dev != now.st_dev) {
       ::close(fd);

@@ -67,7 +67,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
   const pmcal::PluginLoader loader({PMCAL_BENCH_PLUGIN_DIR}, false);
   const auto legs = pmcal::load_observer(loader, "legs");
   std::printf("%-9s %-6s %9s %7s %7s %7s %7s %7s %7s %6s  %s\n", "preset", "mech", "measured",
-              "u_rms", "u_med", "p_mm", "chi2_m", "chi2_md", "dirs", ">4sd", "evidence (vp/limbs/dir)");
+              "u_rms", "u_med", "p_mm", "chi2_m", "chi2_md", "dirs", ">4sd", "evidence (vp/limbs/dir/profile)");
   for (const std::string& preset : presets) {
     for (const std::string name : {std::string("i4"), std::string("gough"), std::string("h4")}) {
       const auto model = loader.load_mechanism(name);
@@ -86,7 +86,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
       context.board = scene.board;
       context.setup = scene.setup;
       const pmcal::PoseBox box = model->workspace_box();
-      int visible = 0, measured = 0, lines = 0, dirs = 0, vp = 0, limbs = 0, components = 0,
+      int visible = 0, measured = 0, lines = 0, dirs = 0, vp = 0, limbs = 0, profiled = 0, components = 0,
           beyond = 0;
       double u_ss = 0, p_ss = 0;
       std::vector<double> u_err, chi2_lines, chi2_dirs, chi2_u;
@@ -115,6 +115,7 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
             if (!o.measured) continue;
             vp += o.evidence.rfind("vanishing_point", 0) == 0;
             limbs += o.evidence.rfind("limbs", 0) == 0;
+            profiled += o.evidence.find("+profile") != std::string::npos;
           }
           for (const auto& obs : sample.rods) {
             const pmcal::RodTruth& t = r.rods[static_cast<std::size_t>(obs.rod)];
@@ -157,11 +158,11 @@ int presets_table(int poses, int seeds, const std::vector<std::string>& presets)
         return v.empty() ? NAN : s / static_cast<double>(v.size());
       };
       const int n = static_cast<int>(u_err.size());
-      std::printf("%-9s %-6s %4.0f%%/%-4d %7.2f %7.2f %7.2f %7.2f %7.2f %7d %5.2f%%  %d/%d/%d\n",
+      std::printf("%-9s %-6s %4.0f%%/%-4d %7.2f %7.2f %7.2f %7.2f %7.2f %7d %5.2f%%  %d/%d/%d/%d\n",
                   preset.c_str(), name.c_str(), 100.0 * measured / std::max(1, visible), visible,
                   n ? 1e3 * std::sqrt(u_ss / n) : NAN, 1e3 * median(u_err),
                   lines ? 1e3 * std::sqrt(p_ss / lines) : NAN, mean(chi2_lines), median(chi2_lines),
-                  dirs, 100.0 * beyond / std::max(1, components), vp, limbs, dirs);
+                  dirs, 100.0 * beyond / std::max(1, components), vp, limbs, dirs, profiled);
       std::printf("          direction part of the lines' chi-square/2: mean %.2f median %.2f; directions only: mean %.2f median %.2f\n",
                   mean(chi2_u), median(chi2_u), mean(chi2_dirs), median(chi2_dirs));
       std::fflush(stdout);

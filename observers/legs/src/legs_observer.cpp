@@ -75,6 +75,7 @@ struct Candidate {
   LimbSearch ls;
   AxisEstimate axis;         ///< from its own limbs (eq. 7)
   std::string evidence = "limbs";
+  bool profiled = false;  ///< the limbs from the profile fit, not the gradient-peak lines
   double chi2 = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -305,7 +306,8 @@ std::optional<Candidate> find_limbs(const SceneView& scene, std::size_t k, const
   int chunks = 0;
   std::vector<StripPixel> strip =
       collect_strip(scene, k, grey, c.h_pred, c.t0, c.t1, ls, c.fits, spacing_px, chunks);
-  refine_limbs(std::move(strip), chunks, samples, spacing_px, f, c.fits, c.cov_lines, sigma_guess);
+  c.profiled =
+      refine_limbs(std::move(strip), chunks, samples, spacing_px, f, c.fits, c.cov_lines, sigma_guess);
   c.axis = assemble_axis(c.fits[0], c.fits[1], c.h_pred, rod.r, rod.u, c.cov_lines, f);
   return c;
 }
@@ -323,7 +325,9 @@ std::optional<Measured> measure_rod(const SceneView& scene, Candidate& c, Sample
   RodObservation obs = rod_observation(static_cast<int>(c.k), axis);
   if (!line_measured) direction_only(obs);
   report.objects.push_back({fmt::format("rod {}", c.k), true,
-                            line_measured ? c.evidence : c.evidence + "+direction_only", note,
+                            c.evidence + (c.profiled ? "+profile" : "+edges") +
+                                (line_measured ? "" : "+direction_only"),
+                            note,
                             c.chi2});
   // The measured axis between the points nearest the predicted ends, for the overlay.
   const auto end_px = [&](const Eigen::Vector3d& E) {

@@ -29,6 +29,31 @@ struct EdgeHit {
 std::optional<EdgeHit> find_edge(const cv::Mat& grey, const Eigen::Vector2d& pixel,
                                  const Eigen::Vector2d& normal, int inward, int outward);
 
+/// A gradient peak on a searched segment: the edge, its offset s along the normal from the
+/// segment's origin (px, outward positive) and its gradient (grey levels per px).
+struct EdgeCandidate {
+  EdgeHit hit;
+  double s = 0.0;
+  double strength = 0.0;
+};
+
+/// Gradient direction of a limb's edge: within this angle (rad) of the limb's normal.
+constexpr double kMaxEdgeAngle = 0.6;
+/// Peaks weaker than this fraction of the segment's strongest are not candidates.
+constexpr double kMinRelativeStrength = 0.25;
+
+/// Every gradient peak on the segment of find_edge (local maxima of at least kMinContrast
+/// and kMinRelativeStrength of the strongest, not at the segment's ends, sub-pixel), whose
+/// image gradient is within kMaxEdgeAngle of `normal`.
+std::vector<EdgeCandidate> find_edges(const cv::Mat& grey, const Eigen::Vector2d& pixel,
+                                      const Eigen::Vector2d& normal, int inward, int outward);
+
+/// Limb pairing: the edges found at one station on both limbs must have the rod's
+/// polarity on both sides and lie the predicted apparent width apart, within
+/// max(kPairTolPx, kPairTolFraction of the width).
+constexpr double kPairTolPx = 1.5;
+constexpr double kPairTolFraction = 0.15;
+
 /// What the edge search found along both limbs of one rod, at `samples` stations each
 /// (index j * samples + i for limb j, station i).
 struct LimbSearch {
@@ -53,6 +78,9 @@ inline Eigen::Vector3d station_on_axis(const PredictedRod& rod, double t0, doubl
 
 /// Searches both limbs of scene.rods[self] (limb planes h_pred) for edges: outward at most
 /// kSearchPx and halfway to a non-parallel rod beside it, inward at most 1.6 half-widths.
+/// Where both limbs are searched at a station, the pair of edges of one polarity whose
+/// width is nearest the predicted one, within the pairing tolerance, is preferred; without
+/// one, and where one limb only is searched, the strongest edge of each.
 LimbSearch search_limbs(const SceneView& scene, std::size_t self, const cv::Mat& grey,
                         const Eigen::Vector3d h_pred[2], double t0, double t1, int samples);
 

@@ -55,22 +55,6 @@ TEST_CASE("fit_line: the line back, outliers rejected, refusals") {
   CHECK_FALSE(fit_line(x, n, rho + 20.0 / kF, 7.0 / kF, kF));
 }
 
-TEST_CASE("fit_line: a run of clutter edges along part of the limb is left out") {
-  // 60 edge points on the limb line (0.2 px noise), of which the 26 at one end are
-  // replaced by an edge 2.5 px beside it (clutter parallel to the rod, locked on by the
-  // edge search there): the fit keeps the limb's 34 and the limb's line.
-  std::mt19937 rng(3);
-  const Eigen::Vector2d n = Eigen::Vector2d(-0.4, 0.8).normalized();
-  const double rho = 0.05;
-  auto x = points_on(n, rho, 60, 240, 0.2, 0, rng);
-  for (int i = 34; i < 60; ++i) x[static_cast<std::size_t>(i)] += 2.5 / kF * n;
-  const auto fit = fit_line(x, n, rho, 7.0 / kF, kF);
-  REQUIRE(fit);
-  CHECK(fit->inliers.size() <= 36u);
-  CHECK(std::abs(fit->n.dot(fit->centre) - rho) * kF < 0.15);
-  CHECK(std::acos(std::min(1.0, fit->n.dot(n))) < 2e-3);
-}
-
 TEST_CASE("fit_line: its offset and angle variances against the Monte Carlo spread") {
   std::mt19937 rng(2);
   const Eigen::Vector2d n(1.0, 0.0);

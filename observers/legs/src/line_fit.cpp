@@ -25,36 +25,10 @@ void total_least_squares(const std::vector<Eigen::Vector2d>& x, const std::vecto
 
 namespace {
 
-constexpr double kConsensusPx = 0.5;  ///< RANSAC inlier band, px
-
-/// Start weights: 1 for the points within kConsensusPx of the line through two of them
-/// that has most (pairs at least a third of the points apart, in order found), 0 else.
-std::vector<double> consensus_weights(const std::vector<Eigen::Vector2d>& x, double px) {
-  const std::size_t n = x.size(), gap = std::max<std::size_t>(1, n / 3);
-  const std::size_t stride = std::max<std::size_t>(1, n * n / 2000);
-  std::vector<double> w(n, 1.0);
-  std::size_t best = 0;
-  for (std::size_t pair = 0, i = 0; i < n; ++i)
-    for (std::size_t j = i + gap; j < n; ++j, ++pair) {
-      if (pair % stride != 0) continue;
-      const Eigen::Vector2d d = x[j] - x[i];
-      if (d.norm() * px < 2.0) continue;
-      const Eigen::Vector2d m = Eigen::Vector2d(-d.y(), d.x()).normalized();
-      std::size_t count = 0;
-      for (const auto& p : x) count += std::abs(m.dot(p - x[i])) * px < kConsensusPx;
-      if (count <= best) continue;
-      best = count;
-      for (std::size_t k = 0; k < n; ++k) w[k] = std::abs(m.dot(x[k] - x[i])) * px < kConsensusPx;
-    }
-  return w;
-}
-
-/// Tukey biweight IRLS from the consensus line (redescending: a run of edges beside the
-/// limb gets no weight), the scale from the residuals' MAD: the points' residuals `r`
-/// and their robust scale.
-double tukey_irls(const std::vector<Eigen::Vector2d>& x, Eigen::Vector2d& n, double& rho,
+/// Huber IRLS from the line (n, rho): the points' residuals `r` and their robust scale.
+double huber_irls(const std::vector<Eigen::Vector2d>& x, Eigen::Vector2d& n, double& rho,
                   double gate, double px, std::vector<double>& r) {
-  std::vector<double> w = consensus_weights(x, px);
+  std::vector<double> w(x.size(), 1.0);
   r.resize(x.size());
   Eigen::Vector2d centre;
   double scale = gate;
@@ -67,8 +41,8 @@ double tukey_irls(const std::vector<Eigen::Vector2d>& x, Eigen::Vector2d& n, dou
     std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
     scale = std::max(1.4826 * a[a.size() / 2], 0.02 / px);
     for (std::size_t i = 0; i < x.size(); ++i) {
-      const double e = r[i] / (4.685 * scale);
-      w[i] = std::abs(e) < 1.0 ? (1 - e * e) * (1 - e * e) : 0.0;
+      const double k = 1.345 * scale;
+      w[i] = std::abs(r[i]) <= k ? 1.0 : k / std::abs(r[i]);
     }
   }
   return scale;
@@ -83,7 +57,7 @@ std::optional<LineFit> fit_line(const std::vector<Eigen::Vector2d>& points, Eige
     if (std::abs(n.dot(p) - rho) < gate) x.push_back(p);
   if (static_cast<int>(x.size()) < kMinEdgePoints) return std::nullopt;
   std::vector<double> r;
-  const double scale = tukey_irls(x, n, rho, gate, px, r);
+  const double scale = huber_irls(x, n, rho, gate, px, r);
   LineFit fit;
   for (std::size_t i = 0; i < x.size(); ++i)
     if (std::abs(r[i]) < 3.0 * scale) fit.inliers.push_back(x[i]);

@@ -27,8 +27,7 @@ struct LineFit {
 void total_least_squares(const std::vector<Eigen::Vector2d>& x, const std::vector<double>& w,
                          Eigen::Vector2d& n, Eigen::Vector2d& centre);
 
-/// Robust fit (Tukey IRLS started from a RANSAC consensus line, then 3-sigma inliers) of
-/// the points within `gate` of the
+/// Robust fit (Huber IRLS, then 3-sigma inliers) of the points within `gate` of the
 /// predicted line n . x = rho; `px` is pixels per normalised unit. nullopt with fewer than
 /// kMinEdgePoints points or inliers.
 std::optional<LineFit> fit_line(const std::vector<Eigen::Vector2d>& points, Eigen::Vector2d n,

@@ -12,6 +12,10 @@ endif()
 
 option(PMCAL_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(PMCAL_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+# Sanitizer and fuzzing builds (docs/reliability.md), each in a build folder of its own.
+option(PMCAL_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+option(PMCAL_FUZZ "Build the libFuzzer targets of fuzz/ (clang; implies PMCAL_SANITIZE)" OFF)
+include(cmake/pmcalSanitize.cmake)
 
 include(GNUInstallDirs)
 # The build tree mirrors the install tree, so that `pmcal` finds its plugins
@@ -63,6 +67,9 @@ install(FILES "${PMCAL_DATA_OUTPUT_DIR}/experiments/default.yaml"
 if(PMCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PMCAL_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(PMCAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)

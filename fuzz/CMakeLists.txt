@@ -1,0 +1,32 @@
+# libFuzzer targets, one per parser (docs/reliability.md). Built only with PMCAL_FUZZ=ON
+# (clang): the libraries they link carry -fsanitize=fuzzer-no-link,address,undefined
+# (cmake/pmcalSanitize.cmake); each target adds libFuzzer's main. Seeds: fuzz/corpus/<target>.
+#
+#   pmcal_add_fuzzer(<name> LIBS ... [PLUGINS ...]): fuzz_<name> from fuzz_<name>.cpp;
+#   PLUGINS are built with it, for targets whose parser loads plugins.
+function(pmcal_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "LIBS;PLUGINS" ${ARGN})
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE pmcal::core ${ARG_LIBS})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  if(ARG_PLUGINS)
+    add_dependencies(fuzz_${name} ${ARG_PLUGINS})
+  endif()
+  list(APPEND PMCAL_FUZZERS fuzz_${name})
+  set(PMCAL_FUZZERS ${PMCAL_FUZZERS} PARENT_SCOPE)
+endfunction()
+
+set(PMCAL_FUZZERS)
+pmcal_add_fuzzer(csv)
+pmcal_add_fuzzer(geometry LIBS pmcal::kernel_i4)
+pmcal_add_fuzzer(dataset LIBS pmcal::identification pmcal::kernel_i4)
+pmcal_add_fuzzer(board_spec LIBS pmcal::vision)
+pmcal_add_fuzzer(camera LIBS pmcal::vision)
+pmcal_add_fuzzer(urdf LIBS pmcal::urdf pmcal::kernel_i4)
+pmcal_add_fuzzer(plugin_info LIBS pmcal::loader)
+pmcal_add_fuzzer(scene LIBS pmcal::vision pmcal::loader
+  PLUGINS pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+pmcal_add_fuzzer(experiment LIBS pmcal::experiment pmcal::loader
+  PLUGINS pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4 pmcal_identifier_jacobian
+          pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)
+add_custom_target(pmcal_fuzzers DEPENDS ${PMCAL_FUZZERS})

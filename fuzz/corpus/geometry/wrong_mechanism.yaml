@@ -1,0 +1,2 @@
+mechanism: gough
+parameters: [1, 2]

@@ -1,0 +1,2 @@
+mechanism: nope
+unknown: 1

@@ -2,11 +2,12 @@
 # (clang): the libraries they link carry -fsanitize=fuzzer-no-link,address,undefined
 # (cmake/pmcalSanitize.cmake); each target adds libFuzzer's main. Seeds: fuzz/corpus/<target>.
 #
-#   pmcal_add_fuzzer(<name> LIBS ... [PLUGINS ...]): fuzz_<name> from fuzz_<name>.cpp;
-#   PLUGINS are built with it, for targets whose parser loads plugins.
+#   pmcal_add_fuzzer(<name> [SOURCES ...] [LIBS ...] [PLUGINS ...]): fuzz_<name> from
+#   fuzz_<name>.cpp. SOURCES: the parser's own files, compiled in rather than linking their
+#   whole library (a smaller build); PLUGINS are built with it, for parsers that load them.
 function(pmcal_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "" "LIBS;PLUGINS" ${ARGN})
-  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PLUGINS" ${ARGN})
+  add_executable(fuzz_${name} fuzz_${name}.cpp ${ARG_SOURCES})
   target_link_libraries(fuzz_${name} PRIVATE pmcal::core ${ARG_LIBS})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   if(ARG_PLUGINS)
@@ -19,13 +20,21 @@ endfunction()
 set(PMCAL_FUZZERS)
 pmcal_add_fuzzer(csv)
 pmcal_add_fuzzer(geometry LIBS pmcal::kernel_i4)
-pmcal_add_fuzzer(dataset LIBS pmcal::identification pmcal::kernel_i4)
-pmcal_add_fuzzer(board_spec LIBS pmcal::vision)
-pmcal_add_fuzzer(camera LIBS pmcal::vision)
+set(id ${PROJECT_SOURCE_DIR}/identification)
+set(vision ${PROJECT_SOURCE_DIR}/vision)
+set(vision_deps yaml-cpp ${OpenCV_LIBS})
+pmcal_add_fuzzer(dataset SOURCES ${id}/src/dataset.cpp LIBS pmcal::kernel_i4 yaml-cpp)
+target_include_directories(fuzz_dataset PRIVATE ${id}/include)
+pmcal_add_fuzzer(board_spec SOURCES ${vision}/src/board_spec.cpp LIBS ${vision_deps})
+pmcal_add_fuzzer(camera SOURCES ${vision}/src/camera.cpp LIBS ${vision_deps})
 pmcal_add_fuzzer(urdf LIBS pmcal::urdf pmcal::kernel_i4)
 pmcal_add_fuzzer(plugin_info LIBS pmcal::loader)
 pmcal_add_fuzzer(scene LIBS pmcal::vision pmcal::loader
   PLUGINS pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
+foreach(t board_spec camera)
+  target_include_directories(fuzz_${t} PRIVATE ${vision}/include)
+  target_include_directories(fuzz_${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endforeach()
 pmcal_add_fuzzer(experiment LIBS pmcal::experiment pmcal::loader
   PLUGINS pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4 pmcal_identifier_jacobian
           pmcal_identifier_ikm pmcal_identifier_legs pmcal_method_legs4)

@@ -28,7 +28,11 @@ target_include_directories(fuzz_dataset PRIVATE ${id}/include)
 pmcal_add_fuzzer(board_spec SOURCES ${vision}/src/board_spec.cpp LIBS ${vision_deps})
 pmcal_add_fuzzer(camera SOURCES ${vision}/src/camera.cpp LIBS ${vision_deps})
 pmcal_add_fuzzer(urdf LIBS pmcal::urdf pmcal::kernel_i4)
-pmcal_add_fuzzer(plugin_info LIBS pmcal::loader)
+pmcal_add_fuzzer(plugin_info LIBS pmcal::loader ${CMAKE_DL_LIBS} PLUGINS pmcal_mechanism_fuzz)
+pmcal_add_plugin(mechanism fuzz SOURCES fuzz_plugin_helper.cpp NO_INSTALL
+  OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/plugins")
+target_compile_definitions(fuzz_plugin_info PRIVATE
+  PMCAL_FUZZ_PLUGIN="${CMAKE_CURRENT_BINARY_DIR}/plugins/pmcal_mechanism_fuzz.so")
 pmcal_add_fuzzer(scene LIBS pmcal::vision pmcal::loader
   PLUGINS pmcal_mechanism_i4 pmcal_mechanism_gough pmcal_mechanism_h4)
 foreach(t board_spec camera)

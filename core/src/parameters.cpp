@@ -144,7 +144,9 @@ Strokes parse_strokes(const YAML::Node& node, const ParameterSet& set, std::stri
 
 }  // namespace
 
-void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view source) {
+// A function-try-block: a field of the wrong YAML kind (a map or a tagged node as a name)
+// makes yaml-cpp's conversions throw; that is the file's fault, reported as such.
+void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view source) try {
   YAML::Node doc;
   try {
     doc = YAML::Load(std::string(yaml_text));
@@ -198,6 +200,8 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
   values_ = values;
   fixed_ = fixed;
   strokes_ = strokes;
+} catch (const YAML::Exception& e) {
+  throw InputError(fmt::format("{}:{}: a field of the wrong kind: {}", source, e.mark.line + 1, e.msg));
 }
 
 void ParameterSet::load_yaml(const std::filesystem::path& file) {

@@ -115,7 +115,8 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
     check_map(t, file, "truth", {"geometry", "parameters", "tolerances", "seed"});
     if (t["geometry"]) {
       const fs::path g = relative_to(file, as_string(t["geometry"], file, "truth.geometry"));
-      PMCAL_THROW_UNLESS(fs::is_regular_file(g), InputError,
+      std::error_code ec;  // a name too long to look up is no file either
+      PMCAL_THROW_UNLESS(fs::is_regular_file(g, ec), InputError,
                          "{}: field 'truth.geometry': no file '{}'", where(file, t["geometry"]),
                          g.string());
       spec.truth.load_yaml(g);

@@ -24,6 +24,17 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kManifest = "dataset.yaml";
+
+/// fs::is_regular_file without its exception: a name the system refuses to look up (a
+/// component over 255 bytes, a symlink loop) names no file, which the caller reports.
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+bool is_dir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
 const std::array<std::string, 6> kBoardSigmaColumns = {"sd_tx", "sd_ty", "sd_tz",
                                                        "sd_rx", "sd_ry", "sd_rz"};
 const std::array<std::string, 6> kBoardAxes = {"tx", "ty", "tz", "rx", "ry", "rz"};
@@ -53,7 +64,7 @@ std::string at(const fs::path& file, const YAML::Node& node) {
 
 Manifest read_manifest(const fs::path& dir) {
   const fs::path file = dir / kManifest;
-  PMCAL_THROW_UNLESS(fs::is_regular_file(file), InputError,
+  PMCAL_THROW_UNLESS(is_file(file), InputError,
                      "'{}' is not a dataset directory: it has no {}", dir.string(), kManifest);
   YAML::Node doc;
   try {
@@ -87,7 +98,7 @@ Manifest read_manifest(const fs::path& dir) {
   const auto file_of = [&](const std::string& key, const char* fallback, bool required) {
     const bool named = fields.count(key) > 0;
     const fs::path p = dir / (named ? fields[key] : std::string(fallback));
-    PMCAL_THROW_UNLESS(!(named || required) || fs::is_regular_file(p), InputError,
+    PMCAL_THROW_UNLESS(!(named || required) || is_file(p), InputError,
                        "{}: {} file '{}' does not exist", file.string(), key, p.string());
     return p;
   };
@@ -99,7 +110,7 @@ Manifest read_manifest(const fs::path& dir) {
   if (fields.count("camera")) m.camera = file_of("camera", "", true);
   if (fields.count("images")) {
     m.images = dir / fields["images"];
-    PMCAL_THROW_UNLESS(fs::is_directory(*m.images), InputError,
+    PMCAL_THROW_UNLESS(is_dir(*m.images), InputError,
                        "{}: images directory '{}' does not exist", file.string(), m.images->string());
   }
   if (fields.count("board")) m.board = fields["board"];
@@ -315,8 +326,8 @@ Dataset read_dataset(const fs::path& dir, int num_actuators) {
   data.board = m.board;
   std::unordered_map<std::string, std::size_t> by_image;
   read_joints(m.joints, num_actuators, data, by_image);
-  if (fs::is_regular_file(m.board_poses)) read_board_poses(m.board_poses, data, by_image);
-  if (fs::is_regular_file(m.leg_lines)) read_leg_lines(m.leg_lines, data, by_image);
+  if (is_file(m.board_poses)) read_board_poses(m.board_poses, data, by_image);
+  if (is_file(m.leg_lines)) read_leg_lines(m.leg_lines, data, by_image);
   return data;
 }
 

@@ -101,7 +101,9 @@ CameraModel paper_camera() {
   return c;
 }
 
-CameraModel read_camera(const std::filesystem::path& file) {
+// A function-try-block: FileStorage asserts (cv::Exception) where a node is not of the kind
+// asked for, e.g. fs[field] on a file whose top level is not a map.
+CameraModel read_camera(const std::filesystem::path& file) try {
   const std::string text = read_text_file(file);
   cv::FileStorage fs;
   try {
@@ -171,6 +173,8 @@ CameraModel read_camera(const std::filesystem::path& file) {
         fmt::format("'{}': field 'distortion_coefficients' is missing", file.string()));
   }
   return camera;
+} catch (const cv::Exception& e) {
+  throw InputError(fmt::format("'{}': not an OpenCV camera file: {}", file.string(), e.err));
 }
 
 void write_camera(const std::filesystem::path& file, const CameraModel& camera,

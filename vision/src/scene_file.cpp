@@ -22,6 +22,13 @@ constexpr const char* kBodiesFile = "bodies.yaml";  // drawn by the realism pres
 
 namespace {
 
+/// fs::is_regular_file without its exception: a name the system refuses to look up (a
+/// component over 255 bytes, a symlink loop) names no file, which the caller reports.
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
 std::string where(const fs::path& file, const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
   return mark.line < 0 ? file.string() : fmt::format("{}:{}", file.string(), mark.line + 1);
@@ -202,7 +209,7 @@ Eigen::Isometry3d camera_pose(const YAML::Node& node, const fs::path& file) {
 }
 
 std::vector<Eigen::VectorXd> joints_csv(const fs::path& csv, const std::string& at) {
-  if (!fs::is_regular_file(csv))
+  if (!is_file(csv))
     throw InputError(fmt::format("{}: field 'joints': no file '{}'", at, csv.string()));
   const CsvTable table = CsvTable::read(csv);
   std::vector<std::string> names;
@@ -291,7 +298,7 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
 
   if (const YAML::Node g = doc["geometry"]) {
     const fs::path p = relative_to(file, text(g, file, "geometry"));
-    PMCAL_THROW_UNLESS(fs::is_regular_file(p), InputError, "{}: field 'geometry': no file '{}'",
+    PMCAL_THROW_UNLESS(is_file(p), InputError, "{}: field 'geometry': no file '{}'",
                        where(file, g), p.string());
     s.geometry_file = p;
   }
@@ -310,7 +317,7 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
       s.camera_file.reset();
     } else {
       const fs::path p = relative_to(file, name);
-      PMCAL_THROW_UNLESS(fs::is_regular_file(p), InputError,
+      PMCAL_THROW_UNLESS(is_file(p), InputError,
                          "{}: field 'camera': no intrinsics file '{}' (or 'paper')", where(file, c),
                          p.string());
       s.camera = read_camera(p);
@@ -348,7 +355,7 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
       s.render.bodies.clear();
       if (name != "none") {
         const fs::path p = relative_to(file, name);
-        PMCAL_THROW_UNLESS(fs::is_regular_file(p), InputError,
+        PMCAL_THROW_UNLESS(is_file(p), InputError,
                            "{}: field 'render.bodies': no file '{}' (or 'none')", where(file, b),
                            p.string());
         s.render.bodies = read_bodies(p);

@@ -117,6 +117,13 @@ CameraModel read_camera(const std::filesystem::path& file) try {
     const cv::FileNode node = fs[field];
     PMCAL_THROW_UNLESS(!node.empty() && !node.isNone(), InputError, "'{}': field '{}' is missing",
                        file.string(), field);
+    // FileStorage allocates the rows x cols a matrix declares before it reads the data.
+    for (const char* dim : {"rows", "cols"}) {
+      const cv::FileNode n = node.isMap() ? node[dim] : cv::FileNode();
+      PMCAL_THROW_UNLESS(n.empty() || (n.isInt() && int(n) >= 0 && int(n) <= 64), InputError,
+                         "'{}': field '{}': '{}' must be an integer from 0 to 64", file.string(),
+                         field, dim);
+    }
     cv::Mat m;
     try {
       node >> m;

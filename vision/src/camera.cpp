@@ -102,7 +102,8 @@ CameraModel paper_camera() {
 }
 
 // A function-try-block: FileStorage asserts (cv::Exception) where a node is not of the kind
-// asked for, e.g. fs[field] on a file whose top level is not a map.
+// asked for, e.g. fs[field] on a file whose top level is not a map, and throws
+// std::length_error on some mangled keys.
 CameraModel read_camera(const std::filesystem::path& file) try {
   const std::string text = read_text_file(file);
   cv::FileStorage fs;
@@ -180,8 +181,12 @@ CameraModel read_camera(const std::filesystem::path& file) try {
         fmt::format("'{}': field 'distortion_coefficients' is missing", file.string()));
   }
   return camera;
+} catch (const Error&) {
+  throw;
 } catch (const cv::Exception& e) {
   throw InputError(fmt::format("'{}': not an OpenCV camera file: {}", file.string(), e.err));
+} catch (const std::exception& e) {  // std::length_error from FileStorage on a mangled key
+  throw InputError(fmt::format("'{}': not an OpenCV camera file: {}", file.string(), e.what()));
 }
 
 void write_camera(const std::filesystem::path& file, const CameraModel& camera,

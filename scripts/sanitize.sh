@@ -31,6 +31,6 @@ fi
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-16 \
   -DCMAKE_C_COMPILER=clang-16 -DPMCAL_FUZZ=ON -DPMCAL_BUILD_BENCH=OFF > "$build.configure.log"
 cmake --build "$build" -j"$(nproc)" --target "${tests[@]}" "${extra[@]}"
-regex="^($(IFS='|'; echo "${tests[*]}")): "
-[ $all = 1 ] && regex="^(bad_inputs: |$(IFS='|'; echo "${tests[*]}"): )"
+regex="^($(IFS='|'; echo "${tests[*]}")):"  # Catch2 cases are named "test_x:case"
+[ $all = 1 ] && regex="^(($(IFS='|'; echo "${tests[*]}")):|bad_inputs: )"
 ctest --test-dir "$build" -R "$regex" --output-on-failure -j"$(nproc)"

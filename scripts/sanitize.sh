@@ -28,8 +28,9 @@ if [ $all = 1 ]; then
           test_legs_axis test_legs_strip test_cli test_urdf test_camera)
   extra=(pmcal)
 fi
+mkdir -p "$build"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-16 \
-  -DCMAKE_C_COMPILER=clang-16 -DPMCAL_FUZZ=ON -DPMCAL_BUILD_BENCH=OFF > "$build.configure.log"
+  -DCMAKE_C_COMPILER=clang-16 -DPMCAL_FUZZ=ON -DPMCAL_BUILD_BENCH=OFF > "$build/pmcal-configure.log"
 cmake --build "$build" -j"$(nproc)" --target "${tests[@]}" "${extra[@]}"
 regex="^($(IFS='|'; echo "${tests[*]}")):"  # Catch2 cases are named "test_x:case"
 [ $all = 1 ] && regex="^(($(IFS='|'; echo "${tests[*]}")):|bad_inputs: )"

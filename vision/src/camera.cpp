@@ -101,7 +101,10 @@ CameraModel paper_camera() {
   return c;
 }
 
-CameraModel read_camera(const std::filesystem::path& file) {
+// A function-try-block: FileStorage asserts (cv::Exception) where a node is not of the kind
+// asked for, e.g. fs[field] on a file whose top level is not a map, and throws
+// std::length_error on some mangled keys.
+CameraModel read_camera(const std::filesystem::path& file) try {
   const std::string text = read_text_file(file);
   cv::FileStorage fs;
   try {
@@ -115,6 +118,13 @@ CameraModel read_camera(const std::filesystem::path& file) {
     const cv::FileNode node = fs[field];
     PMCAL_THROW_UNLESS(!node.empty() && !node.isNone(), InputError, "'{}': field '{}' is missing",
                        file.string(), field);
+    // FileStorage allocates the rows x cols a matrix declares before it reads the data.
+    for (const char* dim : {"rows", "cols"}) {
+      const cv::FileNode n = node.isMap() ? node[dim] : cv::FileNode();
+      PMCAL_THROW_UNLESS(n.empty() || (n.isInt() && int(n) >= 0 && int(n) <= 64), InputError,
+                         "'{}': field '{}': '{}' must be an integer from 0 to 64", file.string(),
+                         field, dim);
+    }
     cv::Mat m;
     try {
       node >> m;
@@ -171,6 +181,12 @@ CameraModel read_camera(const std::filesystem::path& file) {
         fmt::format("'{}': field 'distortion_coefficients' is missing", file.string()));
   }
   return camera;
+} catch (const Error&) {
+  throw;
+} catch (const cv::Exception& e) {
+  throw InputError(fmt::format("'{}': not an OpenCV camera file: {}", file.string(), e.err));
+} catch (const std::exception& e) {  // std::length_error from FileStorage on a mangled key
+  throw InputError(fmt::format("'{}': not an OpenCV camera file: {}", file.string(), e.what()));
 }
 
 void write_camera(const std::filesystem::path& file, const CameraModel& camera,

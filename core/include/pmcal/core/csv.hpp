@@ -1,6 +1,11 @@
 // Plain CSV with a header line: comma separated, no quoting, '#' comment lines
-// and blank lines skipped. Every error names the file, the line and the column.
+// and blank lines skipped, a UTF-8 byte-order mark and CRLF line ends accepted.
+// Every error names the file, the line and the column. Inputs beyond the limits
+// below are refused before they are parsed (docs/formats.md, "Limits and refusals").
 #pragma once
+
+#include <cstddef>
+#include <cstdint>
 
 #include <filesystem>
 #include <optional>
@@ -11,6 +16,14 @@
 #include <Eigen/Core>
 
 namespace pmcal {
+
+/// What CsvTable accepts; larger inputs are an InputError naming the file and line.
+struct CsvLimits {
+  static constexpr std::uintmax_t kMaxFileBytes = 512ull << 20;  ///< 512 MiB
+  static constexpr std::size_t kMaxColumns = 1000;
+  static constexpr std::size_t kMaxLines = 1'000'000;  ///< comments and blank lines included
+  static constexpr std::size_t kMaxCellBytes = 4096;
+};
 
 class CsvTable {
  public:

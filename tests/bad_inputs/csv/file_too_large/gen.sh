@@ -1,0 +1,1 @@
+truncate -s 600M "$1/poses.csv"

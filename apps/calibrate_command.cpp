@@ -230,6 +230,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     const ParameterSet nominal =
         from_urdf ? import_urdf(*model, geometry_file) : load_geometry(*model, geometry_file);
     check_joint_strokes(data, nominal, geometry_file.string());
+    check_joint_assembly(data, *model, nominal);
     const std::filesystem::path out_dir = opt->output.parent_path().empty() ? "." : opt->output.parent_path();
     PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
                        "output folder '{}' does not exist", out_dir.string());

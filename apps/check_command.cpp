@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/testing/check_mechanism.hpp"
 
@@ -55,7 +56,9 @@ Action add_check_command(CLI::App& app, const Globals& globals) {
   cmd->add_option("--poses", opt->check.poses, "Random workspace poses")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--seed", opt->check.seed, "Seed of the poses")->capture_default_str();
+  cmd->add_option("--seed", opt->check.seed, "Seed of the poses")
+      ->check(kSeed)
+      ->capture_default_str();
   cmd->add_flag("--json", opt->json, "Print the report as JSON");
   return [&globals, opt]() {
     const auto model = globals.loader().load_mechanism(opt->mechanism);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
@@ -52,9 +53,11 @@ Action add_experiment_command(CLI::App& app, const Globals& globals) {
   cmd->add_option("-o,--output", opt->output,
                   "Report folder (results.json, CSV tables, report.md, plots)");
   cmd->add_option("--trials", opt->trials,
-                  "Monte Carlo trials per noise level (overrides the configuration)");
-  cmd->add_option("--threads", opt->threads, "Threads (0: all cores)");
-  cmd->add_option("--seed", opt->seed, "Campaign seed (overrides the configuration)");
+                  "Monte Carlo trials per noise level (overrides the configuration)")
+      ->check(CLI::Range(1, kMaxTrials));
+  cmd->add_option("--threads", opt->threads, "Threads (0: all cores)")->check(kThreads);
+  cmd->add_option("--seed", opt->seed, "Campaign seed (overrides the configuration)")
+      ->check(kSeed);
   cmd->add_option("--shard", opt->shard, "Run shard K of N (K/N): trials i with i mod N = K - 1");
   cmd->add_option("--merge", opt->merge, "Merge the reports of shard runs (folders) into -o")
       ->expected(1, -1);

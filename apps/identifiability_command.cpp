@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
@@ -97,16 +98,16 @@ Action add_identifiability_command(CLI::App& app, const Globals& globals) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--sigma-direction", opt->noise.leg_direction,
                   "Leg direction noise (rad) that whitens the residuals")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber & kFinite);
   cmd->add_option("--sigma-line", opt->noise.leg_moment, "Leg line position noise (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber & kFinite);
   cmd->add_option("--sigma-board-position", opt->noise.board_position, "Board position noise (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber & kFinite);
   cmd->add_option("--sigma-board-angle", opt->noise.board_angle, "Board angle noise (rad)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber & kFinite);
   cmd->add_option("--camera-distance", opt->camera_distance,
                   "Distance (m) of the imagined camera from the workspace centre, along +x_B")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber & kFinite);
   cmd->add_flag("--json", opt->json, "Print JSON");
   return [&globals, opt]() {
     const auto model = globals.loader().load_mechanism(opt->mechanism);

@@ -1,7 +1,13 @@
 // pmcal: kinematic calibration of parallel mechanisms by vision.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
 
@@ -11,6 +17,19 @@
 #ifndef PMCAL_VERSION
 #define PMCAL_VERSION "unknown"
 #endif
+
+namespace {
+/// The first argument that is neither an option nor --plugin-dir's value: what the
+/// user meant as the subcommand.
+std::string first_word(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--plugin-dir") ++i;
+    else if (!arg.empty() && arg.front() != '-') return arg;
+  }
+  return "";
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"pmcal: kinematic calibration of parallel mechanisms by vision", "pmcal"};
@@ -40,6 +59,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    const std::string word = first_word(argc, argv);
+    if (e.get_exit_code() != 0 && app.get_subcommands().empty() && !word.empty() &&
+        std::find(names.begin(), names.end(), word) == names.end()) {
+      std::cerr << fmt::format("pmcal: unknown subcommand '{}' (the subcommands are: {})\n"
+                               "Run with --help for more information.\n",
+                               word, fmt::join(names, ", "));
+      return e.get_exit_code();
+    }
     return app.exit(e);
   }
   try {

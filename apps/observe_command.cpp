@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/vision/board.hpp"
 #include "pmcal/vision/camera.hpp"
@@ -50,7 +51,7 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
   cmd->add_option("--overlay", opt->overlay, "Folder for annotated copies of the images (PNG)");
   cmd->add_option("--observers", opt->observers, "Observer plugins to run, comma separated");
   cmd->add_option("--threads", opt->threads, "Worker threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kThreads);
   cmd->add_flag("--json", opt->json, "Print the summary as JSON");
   return [&globals, opt]() {
     const PluginLoader loader = globals.loader();
@@ -77,6 +78,7 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
     const CameraModel camera = read_camera(*data.camera_file);
     const ParameterSet nominal = load_geometry(*model, data.geometry_file);
     check_joint_strokes(data, nominal, data.geometry_file.string());
+    check_joint_assembly(data, *model, nominal);
     ObserveOptions options;
     options.observers = split_names(opt->observers);
     if (!opt->overlay.empty()) options.overlay_dir = opt->overlay;

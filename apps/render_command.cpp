@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
@@ -187,9 +188,9 @@ Action add_render_command(CLI::App& app, const Globals& globals) {
       ->check(CLI::IsMember({"pmcal", "povray"}));
   cmd->add_option("--focal-blur", opt->povray.aperture,
                   "povray: lens aperture in m for focal blur (focus on the board); 0: none")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber & kFinite);
   cmd->add_option("--povray-threads", opt->povray.threads, "povray: render threads per image")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, kMaxThreads));
   cmd->add_flag("--keep-pov", opt->keep_pov,
                 "povray: keep the scene files (DIR/povray/<k>.pov and textures)");
   return [&globals, opt]() { return run(globals, *opt); };

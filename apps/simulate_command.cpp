@@ -6,6 +6,7 @@
 #include <iostream>
 #include <thread>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
@@ -29,7 +30,7 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
                   "measurement, noise, seed (docs/experiments.md)")
       ->required();
   cmd->add_option("-o,--output", opt->output, "Dataset directory to write")->required();
-  cmd->add_option("--threads", opt->threads, "Rendering threads (0: all cores)");
+  cmd->add_option("--threads", opt->threads, "Rendering threads (0: all cores)")->check(kThreads);
   return [&globals, opt]() {
     PMCAL_THROW_UNLESS(std::filesystem::is_regular_file(opt->scene), InputError,
                        "no scene file '{}'", opt->scene.string());

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/urdf/urdf.hpp"
@@ -50,7 +51,7 @@ Action add_urdf_command(CLI::App& app, const Globals& globals) {
                  "Largest disagreement accepted between values of the file, and largest gap of "
                  "a loop closure (m, rad)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber & kFinite);
 
   return [&globals, opt, out, in]() {
     const PluginLoader loader = globals.loader();

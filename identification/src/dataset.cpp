@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include <ceres/rotation.h>
+#include <fmt/ranges.h>
 #include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
 
@@ -141,6 +142,7 @@ void read_joints(const fs::path& file, int n, Dataset& data,
                        t.where(row), s.image, it->second + 1);
     s.q = t.numbers(row, c_q);
     data.samples.push_back(std::move(s));
+    data.joint_lines.push_back(t.line(row));
   }
 }
 
@@ -257,6 +259,7 @@ void read_leg_lines(const fs::path& file, Dataset& data,
     PMCAL_THROW_UNLESS(seen.emplace(s.image, obs.rod).second, InputError,
                        "{}: a second line for rod {} of image '{}'", t.where(row), obs.rod,
                        s.image);
+    data.rod_rows[{s.image, obs.rod}] = t.where(row);
     obs.u_C = t.numbers(row, c_u);
     const double norm = obs.u_C.norm();
     PMCAL_THROW_UNLESS(norm > 0, InputError, "{}: direction (ux, uy, uz) is zero", t.where(row));
@@ -320,20 +323,73 @@ Dataset read_dataset(const fs::path& dir, int num_actuators) {
   return data;
 }
 
+std::string joint_row(const Dataset& data, std::size_t k) {
+  const std::string line =
+      k < data.joint_lines.size() ? fmt::format(" (line {})", data.joint_lines[k]) : "";
+  return fmt::format("{}: row {}{}, image '{}'", data.joints_file.string(), k + 1, line,
+                     data.samples[k].image);
+}
+
 void check_joint_strokes(const Dataset& data, const ParameterSet& geometry,
                          std::string_view geometry_source) {
   const Strokes& strokes = geometry.strokes();
-  for (const Sample& s : data.samples) {
+  for (std::size_t k = 0; k < data.samples.size(); ++k) {
+    const Sample& s = data.samples[k];
     PMCAL_THROW_UNLESS(s.q.size() == strokes.lower.size(), InputError,
-                       "{}: image '{}' has {} joint values, the geometry '{}' has {} strokes",
-                       data.joints_file.string(), s.image, s.q.size(), geometry_source,
-                       strokes.lower.size());
+                       "{}: {} joint values, the geometry '{}' has {} strokes", joint_row(data, k),
+                       s.q.size(), geometry_source, strokes.lower.size());
     for (Eigen::Index i = 0; i < s.q.size(); ++i)
       PMCAL_THROW_UNLESS(s.q[i] >= strokes.lower[i] && s.q[i] <= strokes.upper[i], InputError,
-                         "{}: image '{}': q{} = {} is outside its stroke [{}, {}] in the geometry "
-                         "'{}'",
-                         data.joints_file.string(), s.image, i + 1, s.q[i], strokes.lower[i],
-                         strokes.upper[i], geometry_source);
+                         "{}: q{} = {} is outside its stroke [{}, {}] in the geometry '{}'",
+                         joint_row(data, k), i + 1, s.q[i], strokes.lower[i], strokes.upper[i],
+                         geometry_source);
+  }
+}
+
+void check_dataset_rows(const Dataset& data, const MechanismModel& model,
+                        const ParameterSet& geometry) {
+  const Eigen::VectorXd& xi = geometry.values();
+  const PoseBox box = model.workspace_box();
+  const Eigen::VectorXd periods = model.pose_periods(xi);
+  const Eigen::VectorXd extent = box.upper - box.lower;
+  for (std::size_t k = 0; k < data.samples.size(); ++k) {
+    const Eigen::VectorXd& q = data.samples[k].q;
+    Eigen::VectorXd X, q_back;
+    std::string why;
+    try {
+      X = model.dkm(xi, q);
+      if (X.allFinite()) q_back = model.ikm(xi, X);
+    } catch (const Error& e) {
+      why = e.what();
+    }
+    const double tolerance = 1e-6 * (1.0 + q.cwiseAbs().maxCoeff());
+    if (why.empty() && !X.allFinite())
+      why = fmt::format("the direct kinematics of ({}) gives a non-finite pose", fmt::join(q, ", "));
+    else if (why.empty() &&
+             (q_back.size() != q.size() || !((q_back - q).cwiseAbs().maxCoeff() <= tolerance)))
+      why = fmt::format("the inverse kinematics of the direct kinematics' pose of ({}) does not "
+                        "give them back", fmt::join(q, ", "));
+    PMCAL_THROW_UNLESS(why.empty(), InputError,
+                       "{}: the joint values do not assemble the mechanism: {}",
+                       joint_row(data, k), why);
+    for (Eigen::Index j = 0; j < X.size(); ++j) {
+      if (j >= periods.size() || periods[j] != 0 || !std::isfinite(extent[j])) continue;
+      PMCAL_THROW_UNLESS(X[j] >= box.lower[j] - extent[j] && X[j] <= box.upper[j] + extent[j],
+                         InputError,
+                         "{}: the joint values ({}) put {} = {} far outside the workspace "
+                         "[{}, {}] (a corrupt encoder value?)",
+                         joint_row(data, k), fmt::join(q, ", "), model.pose_names()[j], X[j],
+                         box.lower[j], box.upper[j]);
+    }
+    const std::size_t rods = model.legs(xi, X).size();
+    for (const RodObservation& r : data.samples[k].rods) {
+      if (static_cast<std::size_t>(r.rod) < rods) continue;
+      const auto where = data.rod_rows.find({data.samples[k].image, r.rod});
+      throw InputError(fmt::format("{}: rod {} of image '{}' does not exist (mechanism '{}' has "
+                                   "{} rods)",
+                                   where == data.rod_rows.end() ? "leg lines" : where->second,
+                                   r.rod, data.samples[k].image, model.name(), rods));
+    }
   }
 }
 

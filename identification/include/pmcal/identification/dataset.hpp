@@ -4,11 +4,13 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "pmcal/core/mechanism.hpp"
 #include "pmcal/core/observations.hpp"
 #include "pmcal/core/parameters.hpp"
 
@@ -23,6 +25,9 @@ struct Dataset {
   std::optional<std::filesystem::path> image_dir;    ///< where joints.csv's image files are
   std::optional<std::string> board;                  ///< board spec (vision/board.hpp), unread here
   std::vector<Sample> samples;                       ///< in joints.csv order
+  std::vector<int> joint_lines;  ///< line of joints.csv that holds each sample (empty if not read)
+  /// "leg_lines.csv: row R (line N)" of each (image, rod) read, for messages.
+  std::map<std::pair<std::string, int>, std::string> rod_rows;
 };
 
 /// The `mechanism` field of DIR/dataset.yaml, so that the caller can load its plugin
@@ -37,11 +42,23 @@ std::string read_dataset_mechanism(const std::filesystem::path& dir);
 Dataset read_dataset(const std::filesystem::path& dir, int num_actuators);
 
 /// Checks every sample's joint values against the strokes of `geometry` (read from
-/// `geometry_source`): InputError naming the joints file, the image, the joint, its
-/// value and the stroke. Encoders never leave the stroke: a value outside it means
+/// `geometry_source`): InputError naming the joints file, the row, the image, the joint,
+/// its value and the stroke. Encoders never leave the stroke: a value outside it means
 /// that the geometry's strokes or the dataset are wrong.
 void check_joint_strokes(const Dataset& data, const ParameterSet& geometry,
                          std::string_view geometry_source);
+
+/// Checks, before any solve, that every sample's joints assemble the mechanism of
+/// `geometry`: the DKM gives a finite pose whose IKM gives the joints back, and that pose
+/// lies within the workspace box widened by its own extent on each side (periodic
+/// coordinates excepted). A corrupt encoder value (q1 = 1e308) fails here rather than
+/// in a closed-form step that would average it in. Also checks every rod index against
+/// the mechanism's rods. InputError naming the file, the row, its line and the image.
+void check_dataset_rows(const Dataset& data, const MechanismModel& model,
+                        const ParameterSet& geometry);
+
+/// "joints.csv: row R (line N), image 'I'" for sample `k`.
+std::string joint_row(const Dataset& data, std::size_t k);
 
 /// Writes dataset.yaml, geometry.yaml (from `nominal`), joints.csv, board_poses.csv
 /// and leg_lines.csv (header only when there is nothing to write), each atomically

@@ -3,6 +3,7 @@
 add_library(pmcal_vision SHARED
   src/camera.cpp
   src/camera_calibration.cpp
+  src/image_file.cpp
   src/board_spec.cpp
   src/board_detect.cpp
   src/renderer.cpp

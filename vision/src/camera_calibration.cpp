@@ -75,21 +75,6 @@ double orientation_spread_deg(const std::vector<cv::Mat>& rvecs) {
 
 }  // namespace
 
-cv::Mat read_grey_image(const std::filesystem::path& file) {
-  PMCAL_THROW_UNLESS(std::filesystem::is_regular_file(file), InputError,
-                     "image '{}' does not exist or is not a file", file.string());
-  cv::Mat image;
-  try {
-    image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    throw InputError(fmt::format("cannot read image '{}': {}", file.string(), e.err));
-  }
-  PMCAL_THROW_UNLESS(!image.empty(), InputError,
-                     "cannot read image '{}': not an image OpenCV can decode, or corrupt",
-                     file.string());
-  return image;
-}
-
 CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<CalibrationView>& views,
                                    const CameraCalibrationOptions& options) {
   const Correspondences c = find_corners(spec, views, options);

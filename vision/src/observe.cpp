@@ -16,6 +16,7 @@
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/camera_pose.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/vision/image_file.hpp"
 #include "pmcal/vision/observer.hpp"
 #include "pmcal/core/so3.hpp"
 
@@ -156,15 +157,7 @@ ObserveSummary observe_images(const PluginLoader& loader, const MechanismModel& 
     const fs::path file = image_dir / samples[k].image;
     PMCAL_THROW_UNLESS(fs::is_regular_file(file), InputError, "image '{}': file {} not found",
                        samples[k].image, file.string());
-    cv::Mat grey;
-    try {
-      grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      throw InputError(fmt::format("image '{}': {} cannot be read ({})", samples[k].image,
-                                   file.string(), e.what()));
-    }
-    PMCAL_THROW_UNLESS(!grey.empty(), InputError, "image '{}': {} is not a readable image",
-                       samples[k].image, file.string());
+    const cv::Mat grey = read_grey_image(file);
     PMCAL_THROW_UNLESS(grey.cols == camera.width && grey.rows == camera.height, InputError,
                        "image '{}': {} is {} x {} pixels, the camera's are {} x {}",
                        samples[k].image, file.string(), grey.cols, grey.rows, camera.width,

@@ -11,6 +11,7 @@
 
 #include "pmcal/vision/board.hpp"
 #include "pmcal/vision/camera.hpp"
+#include "pmcal/vision/image_file.hpp"
 
 namespace pmcal {
 
@@ -36,9 +37,6 @@ struct CameraCalibration {
   std::vector<std::string> skipped;  ///< views without a usable board, with why
   double orientation_spread_deg = 0.0;  ///< largest angle between two views' board planes
 };
-
-/// Reads an image as 8-bit grey; InputError naming the file if it is missing or undecodable.
-cv::Mat read_grey_image(const std::filesystem::path& file);
 
 /// Calibrates from `views` (all of one size). Views without a usable board are
 /// skipped and listed; fewer than 3 usable views, or views too alike in orientation

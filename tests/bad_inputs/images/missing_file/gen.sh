@@ -1,0 +1,3 @@
+# an image that does not exist
+c="$(dirname "$0")/../../common"
+:

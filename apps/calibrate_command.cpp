@@ -1,4 +1,5 @@
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -9,6 +10,7 @@
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/identification/method.hpp"
+#include "pmcal/identification/outliers.hpp"
 #include "pmcal/urdf/urdf.hpp"
 
 namespace pmcal::cli {
@@ -147,17 +149,16 @@ std::string result_yaml(const MechanismModel& model, const ParameterSet& nominal
   return out;
 }
 
-/// Validation through the method's camera pose, or, for a method that estimates
-/// none, the one located from the identification set's board poses.
-CalibrationValidation validate(const MechanismModel& model, const ParameterSet& nominal,
-                               const MethodResult& r, const std::vector<Sample>& samples) {
+/// The method's camera pose, or, for a method that estimates none, the one located
+/// from the identification set's board poses (none with fewer than 3).
+std::optional<Setup> located_setup(const MechanismModel& model, const MethodResult& r,
+                                   const std::vector<Sample>& samples) {
   const auto identification = select(samples, sets::kIdentification);
   int boards = 0;
   for (const Sample* s : identification) boards += s->board.has_value();
-  Setup setup;
-  if (r.setup) setup = *r.setup;
-  else if (boards >= 3) setup = initial_setup(model, r.geometry.values(), identification);
-  return validate_calibration(model, nominal.values(), r.geometry.values(), setup, samples);
+  if (r.setup) return *r.setup;
+  if (boards >= 3) return initial_setup(model, r.geometry.values(), identification);
+  return std::nullopt;
 }
 
 void print_summary(const MechanismModel& model, const MethodResult& r, const CalibrationValidation& v) {
@@ -230,7 +231,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     const ParameterSet nominal =
         from_urdf ? import_urdf(*model, geometry_file) : load_geometry(*model, geometry_file);
     check_joint_strokes(data, nominal, geometry_file.string());
-    check_joint_assembly(data, *model, nominal);
+    check_dataset_rows(data, *model, nominal);
     const std::filesystem::path out_dir = opt->output.parent_path().empty() ? "." : opt->output.parent_path();
     PMCAL_THROW_UNLESS(std::filesystem::is_directory(out_dir), InputError,
                        "output folder '{}' does not exist", out_dir.string());
@@ -242,10 +243,17 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     MethodOptions method_options;
     method_options.identify = options;
     const MethodResult r = method->run(*model, nominal, data.samples, method_options);
-    const CalibrationValidation v = validate(*model, nominal, r, data.samples);
+    const std::optional<Setup> setup = located_setup(*model, r, data.samples);
+    const CalibrationValidation v = validate_calibration(
+        *model, nominal.values(), r.geometry.values(), setup.value_or(Setup{}), data.samples);
+    const std::vector<std::string> outliers =
+        setup ? board_outlier_warnings(*model, r.geometry.values(), *setup, data)
+              : std::vector<std::string>();
 
     // Everything is formatted before the first file is written.
-    const std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
+    std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
+    result += "outlier_rows:  # board beyond 5 robust sd of the identified model's prediction\n";
+    for (const std::string& w : outliers) result += fmt::format("  - \"{}\"\n", w);
     const std::string calibrated = r.geometry.to_yaml();
     const std::string urdf = from_urdf ? urdf_string(*model, r.geometry) : "";
     write_file_atomically(opt->output, result);
@@ -253,6 +261,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     if (from_urdf) write_file_atomically(out_dir / (opt->output.stem().string() + ".urdf"), urdf);
 
     print_summary(*model, r, v);
+    for (const std::string& w : outliers) std::cout << "warning: " << w << "\n";
     std::cout << (r.identification ? fmt::format("variance factor {:.3f}; ", r.identification->variance_factor)
                                    : std::string())
               << fmt::format("wrote {} and {}\n", opt->output.string(), geometry_out.string());

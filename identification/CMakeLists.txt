@@ -3,6 +3,7 @@
 set(PMCAL_IDENTIFICATION_SOURCES
   
   src/dataset.cpp
+  src/outliers.cpp
   src/validation.cpp
   src/identifiability.cpp
   src/identify.cpp

@@ -45,6 +45,7 @@ pmcal_add_test(test_jacobian_method SOURCES test_jacobian_method.cpp
 pmcal_add_test(test_dataset SOURCES test_dataset.cpp LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_inputs SOURCES test_inputs.cpp
   LIBS pmcal::identification pmcal::vision pmcal::kernel_i4)
+add_dependencies(test_inputs pmcal pmcal_mechanism_i4 pmcal_identifier_jacobian)
 pmcal_add_test(test_validation SOURCES test_validation.cpp LIBS pmcal::identification pmcal::kernel_i4)
 pmcal_add_test(test_frame_terms SOURCES test_frame_terms.cpp
   LIBS pmcal::identification pmcal::kernel_i4)

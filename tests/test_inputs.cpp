@@ -13,6 +13,7 @@
 #include "pmcal/core/io.hpp"
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/vision/image_file.hpp"
+#include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
 namespace fs = std::filesystem;
@@ -169,5 +170,65 @@ TEST_CASE("An image cut short anywhere is an InputError naming it; whole, it rea
     pmcal::write_file_atomically(dir / ("one_short" + ext), bytes.substr(0, bytes.size() - 1));
     CHECK_THROWS_WITH(pmcal::read_grey_image(dir / ("one_short" + ext)), Contains("truncated"));
   }
+  fs::remove_all(dir);
+}
+
+namespace {
+
+/// A simulated I4 session with direct observations and noise, as `pmcal simulate` writes it.
+fs::path simulated_dataset(const fs::path& dir) {
+  pmcal::testing::write_file(dir, "session.yaml",
+                             "mechanism: i4\n"
+                             "truth:\n  parameters: {L: 0.9949, D: 0.0703, q02: 1.3886, q04: 1.3890}\n"
+                             "pose_sets: {base_rotation: 10, base_translation: 10, identification: 30,\n"
+                             "            validation: 6, line: 0, locked: 0}\n"
+                             "measurement: direct\n"
+                             "noise: {board_position: 0.0005, board_angle: 0.001, leg_direction: 0.001,\n"
+                             "        leg_moment: 0.001}\n"
+                             "seed: 3\n");
+  const auto run = pmcal::testing::run_pmcal_in(dir, fmt::format("simulate '{}' -o '{}'",
+                                                                 (dir / "session.yaml").string(),
+                                                                 (dir / "clean").string()));
+  REQUIRE(run.exit_code == 0);
+  return dir / "clean";
+}
+
+/// `clean` with every joint of `rows` shifted by `shift` (the I4 then moves by `shift`
+/// along x_B: finite, inside the strokes, assembled, but not where the board was seen).
+fs::path shifted_copy(const fs::path& clean, const fs::path& to, const std::vector<std::size_t>& rows,
+                      double shift) {
+  pmcal::Dataset data = pmcal::read_dataset(clean, 4);
+  for (const std::size_t r : rows) data.samples[r].q.array() += shift;
+  pmcal::ParameterSet nominal = kModel.nominal();
+  nominal.load_yaml(clean / "geometry.yaml");
+  pmcal::write_dataset(data, to, nominal);
+  return to;
+}
+
+/// The calibrated L of a result's geometry file.
+double calibrated_L(const fs::path& geometry_file) {
+  pmcal::ParameterSet geometry = kModel.nominal();
+  geometry.load_yaml(geometry_file);
+  return geometry.value("L");
+}
+
+}  // namespace
+
+TEST_CASE("A gross outlier row, finite and inside the strokes, is named after the fit",
+          "[inputs]") {
+  const fs::path dir = pmcal::testing::scratch_dir("inputs_outliers");
+  const fs::path clean = simulated_dataset(dir);
+  const auto clean_run = pmcal::testing::run_pmcal_in(
+      dir, fmt::format("calibrate '{}' -o '{}'", clean.string(), (dir / "clean.yaml").string()));
+  REQUIRE(clean_run.exit_code == 0);
+  CHECK_THAT(clean_run.out, !Contains("gross outlier"));
+  // Row 4 is base_rotation, row 30 identification (simulate writes the sets in order).
+  const fs::path bad = shifted_copy(clean, dir / "bad", {3, 29}, 0.03);
+  const auto run = pmcal::testing::run_pmcal_in(
+      dir, fmt::format("calibrate '{}' -o '{}'", bad.string(), (dir / "bad.yaml").string()));
+  REQUIRE(run.exit_code == 0);
+  CHECK_THAT(run.out, Contains("joints.csv: row 4 (line 5)") && Contains("set 'base_rotation'"));
+  CHECK_THAT(run.out, Contains("joints.csv: row 30 (line 31)") && Contains("gross outlier"));
+  CHECK_THAT(pmcal::read_text_file(dir / "bad.yaml"), Contains("row 30 (line 31)"));
   fs::remove_all(dir);
 }

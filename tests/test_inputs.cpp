@@ -193,12 +193,15 @@ fs::path simulated_dataset(const fs::path& dir) {
   return dir / "clean";
 }
 
-/// `clean` with every joint of `rows` shifted by `shift` (the I4 then moves by `shift`
-/// along x_B: finite, inside the strokes, assembled, but not where the board was seen).
+/// `clean` with joint `joint` (all joints if -1) of `rows` shifted by `shift`: finite,
+/// inside the strokes, assembled, but not where the board and the legs were seen.
 fs::path shifted_copy(const fs::path& clean, const fs::path& to, const std::vector<std::size_t>& rows,
-                      double shift) {
+                      double shift, int joint = -1) {
   pmcal::Dataset data = pmcal::read_dataset(clean, 4);
-  for (const std::size_t r : rows) data.samples[r].q.array() += shift;
+  for (const std::size_t r : rows) {
+    if (joint < 0) data.samples[r].q.array() += shift;
+    else data.samples[r].q[joint] += shift;
+  }
   pmcal::ParameterSet nominal = kModel.nominal();
   nominal.load_yaml(clean / "geometry.yaml");
   pmcal::write_dataset(data, to, nominal);
@@ -230,5 +233,30 @@ TEST_CASE("A gross outlier row, finite and inside the strokes, is named after th
   CHECK_THAT(run.out, Contains("joints.csv: row 4 (line 5)") && Contains("set 'base_rotation'"));
   CHECK_THAT(run.out, Contains("joints.csv: row 30 (line 31)") && Contains("gross outlier"));
   CHECK_THAT(pmcal::read_text_file(dir / "bad.yaml"), Contains("row 30 (line 31)"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("10 % outlier rows with --robust leave L within 2x of the clean error", "[inputs]") {
+  const fs::path dir = pmcal::testing::scratch_dir("inputs_robust");
+  const fs::path clean = simulated_dataset(dir);
+  // Rows 21, 31, 41: 3 of the 30 identification rows, q1 off by 2 cm.
+  const fs::path bad = shifted_copy(clean, dir / "bad", {20, 30, 40}, 0.02, 0);
+  const auto L_error = [&](const fs::path& dataset, const std::string& options) {
+    const fs::path result = dir / "result.yaml";
+    const auto run = pmcal::testing::run_pmcal_in(
+        dir, fmt::format("calibrate '{}' {} -o '{}'", dataset.string(), options, result.string()));
+    REQUIRE(run.exit_code == 0);
+    return std::abs(calibrated_L(dir / "result-geometry.yaml") - 0.9949);  // the session's truth
+  };
+  const double clean_error = L_error(clean, "");
+  const double bad_error = L_error(bad, "");
+  const double robust_error = L_error(bad, "--robust cauchy:3");
+  INFO("L error, mm: clean " << 1e3 * clean_error << ", outliers " << 1e3 * bad_error
+                            << ", outliers with --robust " << 1e3 * robust_error);
+  CHECK(bad_error > 5 * clean_error);  // the outliers do matter without the robust loss
+  CHECK(robust_error <= 2 * clean_error);
+  const std::string result = pmcal::read_text_file(dir / "result.yaml");
+  for (const char* row : {"row 21 (line 22)", "row 31 (line 32)", "row 41 (line 42)"})
+    CHECK_THAT(result, Contains(row));
   fs::remove_all(dir);
 }

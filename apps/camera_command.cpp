@@ -47,6 +47,7 @@ int calibrate(const CameraOptions& opt) {
                              opt.images.size());
     for (const std::string& m : missed) std::cerr << "  " << m << '\n';
   }
+  for (const std::string& w : result.warnings) std::cerr << "pmcal: warning: " << w << '\n';
   write_camera(opt.output, camera, &stats);
 
   const std::vector<std::string>& used = stats.views;

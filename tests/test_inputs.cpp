@@ -12,7 +12,9 @@
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/identification/dataset.hpp"
+#include "pmcal/vision/camera_calibration.hpp"
 #include "pmcal/vision/image_file.hpp"
+#include "pmcal/vision/renderer.hpp"
 #include "cli_helpers.hpp"
 #include "pmcal_catch.hpp"
 
@@ -259,4 +261,36 @@ TEST_CASE("10 % outlier rows with --robust leave L within 2x of the clean error"
   for (const char* row : {"row 21 (line 22)", "row 31 (line 32)", "row 41 (line 42)"})
     CHECK_THAT(result, Contains(row));
   fs::remove_all(dir);
+}
+
+TEST_CASE("Camera calibration: the jackknife spread of fx agrees with its sd on good views",
+          "[inputs]") {
+  pmcal::CameraModel truth;
+  truth.width = 1024;
+  truth.height = 768;
+  truth.K << 774.0, 0.0, 512.0, 0.0, 774.0, 384.0, 0.0, 0.0, 1.0;
+  const pmcal::BoardSpec spec = pmcal::parse_board_spec("chessboard:9x6:0.03");
+  pmcal::RenderOptions options;
+  options.supersampling = 2;
+  options.blur_sigma_px = 0.7;
+  options.noise_sd = 1.0;
+  const Eigen::Vector3d centre_T(0.5 * spec.corners().back().x(), 0.5 * spec.corners().back().y(), 0);
+  std::vector<pmcal::CalibrationView> views;
+  for (int k = 0; k < 7; ++k) {  // tilted by up to 0.25 rad about x and y, turned, shifted
+    options.seed = 40 + static_cast<std::uint64_t>(k);
+    Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();
+    X_CT.linear() = (Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(0.25 * std::sin(1.3 * k), Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(0.25 * std::cos(2.1 * k), Eigen::Vector3d::UnitY()))
+                        .toRotationMatrix();
+    X_CT.translation() = Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5 + 0.01 * k) - X_CT.linear() * centre_T;
+    views.push_back({std::to_string(k), pmcal::render_board(truth, spec, X_CT, options).image});
+  }
+  const pmcal::CameraCalibration cal = pmcal::calibrate_camera(spec, views);
+  const double sd = cal.stats.intrinsics_sd[0], jack = cal.fx_jackknife_sd;
+  INFO("fx " << cal.camera.K(0, 0) << " sd " << sd << " jackknife sd " << jack);
+  CHECK(cal.warnings.empty());
+  CHECK(jack > 0.5 * sd);
+  CHECK(jack < 3 * sd);
+  CHECK(std::abs(cal.camera.K(0, 0) - 774.0) < 3 * jack);
 }

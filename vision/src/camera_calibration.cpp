@@ -73,6 +73,35 @@ double orientation_spread_deg(const std::vector<cv::Mat>& rvecs) {
   return widest * 180.0 / M_PI;
 }
 
+/// Jackknife sd of fx (Efron's delete-a-group): calibrations without one group of views.
+double jackknife_fx_sd(const Correspondences& c, int flags, const cv::TermCriteria& criteria,
+                       const cv::Mat& K_all, const cv::Mat& D_all) {
+  const std::size_t n = c.views.size();
+  const std::size_t groups = std::min<std::size_t>(n, 12);
+  std::vector<double> fx;
+  for (std::size_t g = 0; g < groups; ++g) {
+    Correspondences rest;
+    for (std::size_t v = 0; v < n; ++v)
+      if (v % groups != g) {
+        rest.object.push_back(c.object[v]);
+        rest.image.push_back(c.image[v]);
+      }
+    cv::Mat K = K_all.clone(), D = D_all.clone();
+    std::vector<cv::Mat> rvecs, tvecs;
+    try {
+      cv::calibrateCamera(rest.object, rest.image, c.size, K, D, rvecs, tvecs,
+                          flags | cv::CALIB_USE_INTRINSIC_GUESS, criteria);
+    } catch (const cv::Exception&) {
+      return INFINITY;  // a subset that cannot be solved: fx is not determined
+    }
+    fx.push_back(K.at<double>(0, 0));
+  }
+  double mean = 0.0, sum = 0.0;
+  for (const double f : fx) mean += f / static_cast<double>(groups);
+  for (const double f : fx) sum += (f - mean) * (f - mean);
+  return std::sqrt(static_cast<double>(groups - 1) / static_cast<double>(groups) * sum);
+}
+
 }  // namespace
 
 CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<CalibrationView>& views,
@@ -150,6 +179,24 @@ CameraCalibration calibrate_camera(const BoardSpec& spec, const std::vector<Cali
       !options.release_object && corners > unknowns ? std::sqrt((corners - unknowns) / (2.0 * corners - unknowns)) : 1.0;
   stats.intrinsics_sd.resize(n_sd);
   for (int i = 0; i < n_sd; ++i) stats.intrinsics_sd[i] = rescale * sd_intrinsics.at<double>(i);
+  if (!options.release_object && c.views.size() >= 4) {
+    // OpenCV's sd comes from the curvature at the solution; when the views barely
+    // determine fx it can be many times too small (fx 2639 +- a few px for a 774 px lens
+    // from seven near-identical views). The jackknife measures the spread directly.
+    out.fx_jackknife_sd = jackknife_fx_sd(c, flags, criteria, K, D);
+    const double fx = K.at<double>(0, 0), sd_fx = stats.intrinsics_sd[0];
+    PMCAL_THROW_UNLESS(
+        out.fx_jackknife_sd <= 0.05 * fx, InputError,
+        "the {} usable views of board '{}' do not determine the focal length: leaving out one "
+        "view at a time moves fx {:.0f} px by {:.0f} px (sd), more than 5 %; add views with the "
+        "board tilted by 20 to 40 deg about different axes and at different distances",
+        c.views.size(), spec.text(), fx, out.fx_jackknife_sd);
+    if (out.fx_jackknife_sd > 3 * sd_fx && out.fx_jackknife_sd > 0.005 * fx)
+      out.warnings.push_back(fmt::format(
+          "the sd of fx ({:.2f} px) is {:.0f} times smaller than its jackknife spread over the "
+          "views ({:.2f} px): trust the latter; more views, tilted differently, would narrow it",
+          sd_fx, out.fx_jackknife_sd / sd_fx, out.fx_jackknife_sd));
+  }
   for (const cv::Point3f& p : new_object) stats.board_points_T.emplace_back(p.x, p.y, p.z);
   sd_object.convertTo(sd_object, CV_64F);
   for (int i = 0; i + 2 < static_cast<int>(sd_object.total()); i += 3)

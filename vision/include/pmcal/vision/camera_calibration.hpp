@@ -36,6 +36,10 @@ struct CameraCalibration {
   CameraCalibrationStats stats;
   std::vector<std::string> skipped;  ///< views without a usable board, with why
   double orientation_spread_deg = 0.0;  ///< largest angle between two views' board planes
+  /// Jackknife sd of fx: the spread of fx over calibrations that each leave out one view
+  /// (one of 12 groups beyond 12 views); 0 with --release-object, which skips it.
+  double fx_jackknife_sd = 0.0;
+  std::vector<std::string> warnings;  ///< e.g. an sd of fx far below its jackknife spread
 };
 
 /// Calibrates from `views` (all of one size). Views without a usable board are

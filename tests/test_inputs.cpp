@@ -172,6 +172,11 @@ TEST_CASE("An image cut short anywhere is an InputError naming it; whole, it rea
     pmcal::write_file_atomically(dir / ("one_short" + ext), bytes.substr(0, bytes.size() - 1));
     CHECK_THROWS_WITH(pmcal::read_grey_image(dir / ("one_short" + ext)), Contains("truncated"));
   }
+  // Data some cameras append after a JPEG's end marker does not make it truncated.
+  const std::string jpeg = pmcal::read_text_file(dir / "whole.jpg");
+  pmcal::write_file_atomically(dir / "appended.jpg", jpeg + std::string(100, '\x5a'));
+  CHECK(cv::norm(pmcal::read_grey_image(dir / "appended.jpg"),
+                 pmcal::read_grey_image(dir / "whole.jpg"), cv::NORM_INF) == 0);
   fs::remove_all(dir);
 }
 

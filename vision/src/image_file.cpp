@@ -27,36 +27,47 @@ std::uint32_t big_endian(const Bytes& b, std::size_t at, int bytes) {
   return v;
 }
 
-/// Width x height of a JPEG from its first start-of-frame segment, if it has one.
-std::optional<std::int64_t> jpeg_pixels(const Bytes& b) {
+/// A JPEG's frame size and where its first scan starts, from walking its segments.
+struct JpegLayout {
+  std::optional<std::int64_t> pixels;  ///< width x height of the first frame header
+  std::size_t scan = 0;                ///< offset of the first start-of-scan marker; 0 if none
+};
+
+JpegLayout jpeg_layout(const Bytes& b) {
+  JpegLayout out;
   std::size_t i = 2;
   while (i + 4 <= b.size()) {
-    if (b[i] != 0xFF) return std::nullopt;
+    if (b[i] != 0xFF) return out;
     const unsigned char marker = b[i + 1];
     if (marker == 0xFF) { ++i; continue; }  // fill byte
     if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) { i += 2; continue; }
     const std::size_t length = big_endian(b, i + 2, 2);
     const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
                      marker != 0xCC;
-    if (sof && i + 9 <= b.size())
-      return std::int64_t{big_endian(b, i + 5, 2)} * std::int64_t{big_endian(b, i + 7, 2)};
-    if (marker == 0xDA || length < 2) return std::nullopt;  // scan data: no frame header seen
+    if (sof && !out.pixels && i + 9 <= b.size())
+      out.pixels = std::int64_t{big_endian(b, i + 5, 2)} * std::int64_t{big_endian(b, i + 7, 2)};
+    if (marker == 0xDA) { out.scan = i; return out; }
+    if (length < 2) return out;
     i += 2 + length;
   }
-  return std::nullopt;
+  return out;
 }
 
 /// What is wrong with the bytes of a JPEG or PNG before decoding, or "" if nothing seen.
 std::string check_container(const Bytes& b) {
   if (starts_with(b, {0xFF, 0xD8, 0xFF})) {
-    std::size_t end = b.size();
-    while (end > 0 && b[end - 1] == 0x00) --end;  // some writers pad with zeros
-    if (end < 4 || b[end - 2] != 0xFF || b[end - 1] != 0xD9)
-      return "truncated JPEG (it does not end with the end-of-image marker FF D9)";
-    const auto pixels = jpeg_pixels(b);
-    if (!pixels) return "corrupt JPEG (no frame header before the image data)";
-    if (*pixels > ImageLimits::kMaxPixels || *pixels == 0)
-      return fmt::format("a JPEG of {} pixels (at most {} are accepted)", *pixels,
+    // Inside the scan data a 0xFF byte is followed by 0x00 or a restart marker, so the
+    // first FF D9 after the first scan is the image's end (a thumbnail's comes before);
+    // bytes after it (some cameras append data) are allowed.
+    const JpegLayout layout = jpeg_layout(b);
+    if (!layout.pixels || layout.scan == 0)
+      return "corrupt JPEG (no frame header and scan before the end of the file)";
+    const std::array<unsigned char, 2> eoi = {0xFF, 0xD9};
+    const auto scan = b.begin() + static_cast<std::ptrdiff_t>(layout.scan);
+    if (std::search(scan, b.end(), eoi.begin(), eoi.end()) == b.end())
+      return "truncated JPEG (no end-of-image marker FF D9 after its image data)";
+    if (*layout.pixels > ImageLimits::kMaxPixels || *layout.pixels == 0)
+      return fmt::format("a JPEG of {} pixels (at most {} are accepted)", *layout.pixels,
                          ImageLimits::kMaxPixels);
   } else if (starts_with(b, {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A})) {
     if (b.size() < 33 || big_endian(b, 12, 4) != big_endian({'I', 'H', 'D', 'R'}, 0, 4))

@@ -78,7 +78,7 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
     const CameraModel camera = read_camera(*data.camera_file);
     const ParameterSet nominal = load_geometry(*model, data.geometry_file);
     check_joint_strokes(data, nominal, data.geometry_file.string());
-    check_joint_assembly(data, *model, nominal);
+    check_dataset_rows(data, *model, nominal);
     ObserveOptions options;
     options.observers = split_names(opt->observers);
     if (!opt->overlay.empty()) options.overlay_dir = opt->overlay;

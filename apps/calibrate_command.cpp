@@ -1,4 +1,5 @@
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -9,6 +10,7 @@
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
 #include "pmcal/identification/method.hpp"
+#include "pmcal/identification/outliers.hpp"
 #include "pmcal/urdf/urdf.hpp"
 
 namespace pmcal::cli {
@@ -160,17 +162,16 @@ std::string companions_yaml(const std::vector<std::pair<std::string, std::string
   return out;
 }
 
-/// Validation through the method's camera pose, or, for a method that estimates
-/// none, the one located from the identification set's board poses.
-CalibrationValidation validate(const MechanismModel& model, const ParameterSet& nominal,
-                               const MethodResult& r, const std::vector<Sample>& samples) {
+/// The method's camera pose, or, for a method that estimates none, the one located
+/// from the identification set's board poses (none with fewer than 3).
+std::optional<Setup> located_setup(const MechanismModel& model, const MethodResult& r,
+                                   const std::vector<Sample>& samples) {
   const auto identification = select(samples, sets::kIdentification);
   int boards = 0;
   for (const Sample* s : identification) boards += s->board.has_value();
-  Setup setup;
-  if (r.setup) setup = *r.setup;
-  else if (boards >= 3) setup = initial_setup(model, r.geometry.values(), identification);
-  return validate_calibration(model, nominal.values(), r.geometry.values(), setup, samples);
+  if (r.setup) return *r.setup;
+  if (boards >= 3) return initial_setup(model, r.geometry.values(), identification);
+  return std::nullopt;
 }
 
 void print_summary(const MechanismModel& model, const MethodResult& r, const CalibrationValidation& v) {
@@ -243,6 +244,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     const ParameterSet nominal =
         from_urdf ? import_urdf(*model, geometry_file) : load_geometry(*model, geometry_file);
     check_joint_strokes(data, nominal, geometry_file.string());
+    check_dataset_rows(data, *model, nominal);
     // Checked and locked before the long work; the files are staged, then renamed beside
     // each other, result.yaml last (docs/formats.md "Outputs").
     OutputTransaction tx(opt->output, {.kind = OutputKind::kFiles, .what = "result file"});
@@ -255,12 +257,19 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     MethodOptions method_options;
     method_options.identify = options;
     const MethodResult r = method->run(*model, nominal, data.samples, method_options);
-    const CalibrationValidation v = validate(*model, nominal, r, data.samples);
+    const std::optional<Setup> setup = located_setup(*model, r, data.samples);
+    const CalibrationValidation v = validate_calibration(
+        *model, nominal.values(), r.geometry.values(), setup.value_or(Setup{}), data.samples);
+    const std::vector<std::string> outliers =
+        setup ? board_outlier_warnings(*model, r.geometry.values(), *setup, data)
+              : std::vector<std::string>();
 
     // Everything is formatted before the first file is written.
     const std::string calibrated = r.geometry.to_yaml();
     const std::string urdf = from_urdf ? urdf_string(*model, r.geometry) : "";
     std::string result = result_yaml(*model, nominal, r, v, opt->dataset, geometry_file.string());
+    result += "outlier_rows:  # board beyond 5 robust sd of the identified model's prediction\n";
+    for (const std::string& w : outliers) result += fmt::format("  - \"{}\"\n", w);
     result += companions_yaml({{geometry_name, calibrated}, {urdf_name, urdf}});
     tx.write(geometry_name, calibrated);
     if (from_urdf) tx.write(urdf_name, urdf);
@@ -268,6 +277,7 @@ Action add_calibrate_command(CLI::App& app, const Globals& globals) {
     tx.commit();
 
     print_summary(*model, r, v);
+    for (const std::string& w : outliers) std::cout << "warning: " << w << "\n";
     std::cout << (r.identification ? fmt::format("variance factor {:.3f}; ", r.identification->variance_factor)
                                    : std::string())
               << fmt::format("wrote {} and {}\n", opt->output.string(), geometry_out.string());

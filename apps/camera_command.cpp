@@ -50,6 +50,7 @@ int calibrate(const CameraOptions& opt) {
                              opt.images.size());
     for (const std::string& m : missed) std::cerr << "  " << m << '\n';
   }
+  for (const std::string& w : result.warnings) std::cerr << "pmcal: warning: " << w << '\n';
   throw_if_interrupted();  // a signal during the calibration: no intrinsics file
   write_camera(opt.output, camera, &stats);
 

@@ -92,7 +92,7 @@ int run(const Globals& globals, const RenderCommandOptions& opt) {
     PMCAL_THROW_UNLESS(geometry.find(name).has_value(), InputError,
                        "{}: field 'parameters': mechanism '{}' has no parameter '{}'",
                        opt.scene.string(), file.mechanism, name);
-    geometry.set(name, value);
+    geometry.set_checked(name, value, fmt::format("{}: field 'parameters'", opt.scene.string()));
   }
   const Eigen::VectorXd& xi = geometry.values();
 

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 #include "pmcal/experiment/session.hpp"
 
 namespace pmcal::cli {
@@ -33,13 +34,7 @@ Action add_simulate_command(CLI::App& app, const Globals& globals) {
   return [&globals, opt]() {
     PMCAL_THROW_UNLESS(std::filesystem::is_regular_file(opt->scene), InputError,
                        "no scene file '{}'", opt->scene.string());
-    YAML::Node doc;
-    try {
-      doc = YAML::LoadFile(opt->scene.string());
-    } catch (const YAML::Exception& e) {
-      throw InputError(
-          fmt::format("{}:{}: not valid YAML: {}", opt->scene.string(), e.mark.line + 1, e.msg));
-    }
+    const YAML::Node doc = load_yaml_file(opt->scene, "session file");
     const PluginLoader loader = globals.loader();
     SessionSpec spec = parse_session(loader, doc, opt->scene);
     // A dataset holds the pose sets of every method plugin for its mechanism (the

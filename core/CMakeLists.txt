@@ -6,10 +6,12 @@ add_library(pmcal_core SHARED
   src/check_mechanism.cpp
   src/csv.cpp
   src/error.cpp
+  src/input_limits.cpp
   src/io.cpp
   src/mechanism.cpp
   src/observations.cpp
-  src/parameters.cpp)
+  src/parameters.cpp
+  src/yaml.cpp)
 add_library(pmcal::core ALIAS pmcal_core)
 target_include_directories(pmcal_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

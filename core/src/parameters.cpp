@@ -11,6 +11,7 @@
 
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 
 namespace pmcal {
 
@@ -59,6 +60,18 @@ std::size_t ParameterSet::index(std::string_view name) const {
 
 void ParameterSet::set(std::string_view name, double value) {
   values_[static_cast<Eigen::Index>(index(name))] = value;
+}
+
+void ParameterSet::set_checked(std::string_view name, double value, std::string_view where) {
+  const auto i = find(name);
+  PMCAL_THROW_UNLESS(i.has_value(), InputError, "{}: {}", where, unknown_parameter(*this, name));
+  const ParameterInfo& p = info_[*i];
+  PMCAL_THROW_UNLESS(std::isfinite(value), InputError,
+                     "{}: parameter '{}' must be a finite number, got {}", where, name, value);
+  PMCAL_THROW_UNLESS(p.lower <= value && value <= p.upper, InputError,
+                     "{}: parameter '{}' is {} {}, outside its physical bounds [{}, {}] ({})",
+                     where, name, value, p.unit, p.lower, p.upper, p.description);
+  values_[static_cast<Eigen::Index>(*i)] = value;
 }
 
 std::vector<std::size_t> ParameterSet::free_indices() const {
@@ -145,12 +158,7 @@ Strokes parse_strokes(const YAML::Node& node, const ParameterSet& set, std::stri
 }  // namespace
 
 void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view source) {
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    throw InputError(fmt::format("{}:{}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
-  }
+  const YAML::Node doc = parse_yaml(std::string(yaml_text), source);
   PMCAL_THROW_UNLESS(doc.IsMap(), InputError,
                      "{}: a geometry file is a map with 'mechanism' and 'parameters'", source);
   static const std::set<std::string> kKnownFields = {"mechanism", "parameters", "fixed", "free",
@@ -169,6 +177,12 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
                      "{}: geometry is for mechanism '{}', expected '{}'",
                      where(source, doc["mechanism"]), mechanism, mechanism_);
 
+  const auto named = [&](const std::string& name, const YAML::Node& list) {
+    const auto i = find(name);
+    PMCAL_THROW_UNLESS(i.has_value(), InputError, "{}: {}", where(source, list),
+                       unknown_parameter(*this, name));
+    return *i;
+  };
   Eigen::VectorXd values = values_;
   std::vector<bool> fixed = fixed_;
   if (const YAML::Node params = doc["parameters"]) {
@@ -185,15 +199,20 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
                          "{}: parameter '{}' must be a finite number, got '{}'",
                          where(source, entry.second), name,
                          entry.second.IsScalar() ? entry.second.Scalar() : "a non-scalar");
+      const ParameterInfo& p = info_[*i];
+      PMCAL_THROW_UNLESS(p.lower <= value && value <= p.upper, InputError,
+                         "{}: parameter '{}' is {} {}, outside its physical bounds [{}, {}] ({})",
+                         where(source, entry.second), name, value, p.unit, p.lower, p.upper,
+                         p.description);
       values[static_cast<Eigen::Index>(*i)] = value;
     }
   }
   if (const YAML::Node node = doc["fixed"]) {
     std::fill(fixed.begin(), fixed.end(), false);
-    for (const auto& name : name_list(node, source, "fixed")) fixed[index(name)] = true;
+    for (const auto& name : name_list(node, source, "fixed")) fixed[named(name, node)] = true;
   }
   if (const YAML::Node node = doc["free"])
-    for (const auto& name : name_list(node, source, "free")) fixed[index(name)] = false;
+    for (const auto& name : name_list(node, source, "free")) fixed[named(name, node)] = false;
   const Strokes strokes = doc["strokes"] ? parse_strokes(doc["strokes"], *this, source) : strokes_;
   values_ = values;
   fixed_ = fixed;
@@ -201,7 +220,7 @@ void ParameterSet::update_from_yaml(std::string_view yaml_text, std::string_view
 }
 
 void ParameterSet::load_yaml(const std::filesystem::path& file) {
-  update_from_yaml(read_text_file(file), file.string());
+  update_from_yaml(read_structured_file(file, TextFormat::kYaml, "geometry file"), file.string());
 }
 
 std::string ParameterSet::to_yaml() const {

@@ -4,6 +4,7 @@
 
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 #include "pmcal/experiment/experiment.hpp"
 #include "pmcal/identification/method.hpp"
 #include "package_report.hpp"
@@ -18,6 +19,9 @@ using internal::as_string;
 using internal::where;
 
 namespace {
+
+constexpr int kMaxTrials = 100'000;  // docs/formats.md, "Limits and refusals"
+constexpr int kMaxThreads = 1024;
 
 const std::set<std::string>& experiment_fields() {
   static const std::set<std::string> f = {"methods",      "proposed",     "trials",
@@ -44,9 +48,9 @@ void read_experiment_fields(const PluginLoader& loader, const YAML::Node& doc, c
     c.methods = with_plugins;
   }
   if (doc["proposed"]) c.proposed = as_string(doc["proposed"], file, "proposed");
-  if (doc["trials"]) c.trials = as_int(doc["trials"], file, "trials", 0);
+  if (doc["trials"]) c.trials = as_int(doc["trials"], file, "trials", 1, kMaxTrials);
   if (doc["image_threads"])
-    c.image_threads = as_int(doc["image_threads"], file, "image_threads", 0);
+    c.image_threads = as_int(doc["image_threads"], file, "image_threads", 0, kMaxThreads);
   if (const YAML::Node n = doc["scale_sd"]) {
     const std::string v = as_string(n, file, "scale_sd");
     PMCAL_THROW_UNLESS(v == "true" || v == "false", InputError,
@@ -116,13 +120,7 @@ namespace {
 
 /// `c.text`, read from `file`, parsed into c's session and experiment fields.
 void parse_experiment(const PluginLoader& loader, const fs::path& file, ExperimentConfig& c) {
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(c.text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
-  }
+  const YAML::Node doc = parse_yaml(c.text, file.string());
   PMCAL_THROW_UNLESS(doc.IsMap(), InputError, "{}: an experiment configuration must be a YAML map",
                      file.string());
   c.session = parse_session(loader, doc, file, experiment_fields());
@@ -144,7 +142,7 @@ ExperimentConfig default_experiment(const PluginLoader& loader) {
 ExperimentConfig read_experiment_config(const PluginLoader& loader, const fs::path& file) {
   ExperimentConfig c;
   c.file = file;
-  c.text = read_text_file(file);
+  c.text = read_structured_file(file, TextFormat::kYaml, "experiment file");
   parse_experiment(loader, file, c);
   return c;
 }

@@ -31,7 +31,7 @@ std::string merge_experiments(const std::vector<fs::path>& dirs, const fs::path&
                        d.string());
     json r;
     try {
-      r = json::parse(read_text_file(file));
+      r = json::parse(read_structured_file(file, TextFormat::kJson, "results file"));
     } catch (const json::exception& e) {
       throw InputError(
           fmt::format("{}: not a pmcal experiment result: {}", file.string(), e.what()));

@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 #include "pmcal/loader/loader.hpp"
 #include "yaml_fields.hpp"
 
@@ -34,13 +35,7 @@ Combination combination(const YAML::Node& node, const fs::path& file, const std:
 }  // namespace
 
 PackageReport read_package_report(const fs::path& file, const std::vector<std::string>& parameters) {
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(read_text_file(file));
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
-  }
+  const YAML::Node doc = load_yaml_file(file, "package report file");
   check_map(doc, file, "", {"compared_combinations", "published"});
   PackageReport r;
   if (const YAML::Node list = doc["compared_combinations"]) {

@@ -42,8 +42,10 @@ fs::path relative_to(const fs::path& file, const std::string& name) {
 }
 
 /// Sets geometry parameters from a map {name: value}, naming unknown ones.
+constexpr int kMaxPoses = 100'000;  // per pose set; docs/formats.md, "Limits and refusals"
+
 void set_parameters(ParameterSet& g, const YAML::Node& map, const fs::path& file,
-                    const std::string& field) {
+                    const std::string& field, bool within_bounds) {
   PMCAL_THROW_UNLESS(map.IsMap(), InputError, "{}: field '{}' must be a map of parameter values",
                      where(file, map), field);
   for (const auto& kv : map) {
@@ -51,7 +53,11 @@ void set_parameters(ParameterSet& g, const YAML::Node& map, const fs::path& file
     PMCAL_THROW_UNLESS(g.find(name).has_value(), InputError,
                        "{}: field '{}': mechanism '{}' has no parameter '{}'",
                        where(file, kv.first), field, g.mechanism(), name);
-    g.set(name, as_double(kv.second, file, field + "." + name));
+    const double v = as_double(kv.second, file, field + "." + name);
+    if (within_bounds)
+      g.set_checked(name, v, fmt::format("{}: field '{}.{}'", where(file, kv.second), field, name));
+    else
+      g.set(name, v);
   }
 }
 
@@ -100,7 +106,7 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
     PMCAL_THROW_UNLESS(spec.nominal.find(name).has_value(), InputError,
                        "{}: mechanism '{}' has no parameter '{}'", file.string(), scene.mechanism,
                        name);
-    spec.nominal.set(name, value);
+    spec.nominal.set_checked(name, value, fmt::format("{}: field 'parameters'", file.string()));
   }
   spec.camera = scene.camera;
   spec.board = scene.board;
@@ -120,7 +126,8 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
                          g.string());
       spec.truth.load_yaml(g);
     }
-    if (t["parameters"]) set_parameters(spec.truth, t["parameters"], file, "truth.parameters");
+    if (t["parameters"])
+      set_parameters(spec.truth, t["parameters"], file, "truth.parameters", true);
     if (t["tolerances"]) {
       ParameterSet sd = spec.truth;
       sd.values().setZero();
@@ -134,7 +141,8 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
         for (Eigen::Index i = 0; i < sd.values().size(); ++i)
           if (!sd.fixed(static_cast<std::size_t>(i))) sd.values()[i] = all;
       }
-      set_parameters(sd, t["tolerances"].IsMap() ? named : t["tolerances"], file, "truth.tolerances");
+      set_parameters(sd, t["tolerances"].IsMap() ? named : t["tolerances"], file,
+                     "truth.tolerances", false);
       std::uint64_t seed = spec.seed;
       if (t["seed"]) seed = static_cast<std::uint64_t>(as_int(t["seed"], file, "truth.seed"));
       std::mt19937_64 rng(seed ^ 0x7275746800000000ull);
@@ -153,7 +161,7 @@ SessionSpec session_from_scene(const PluginLoader& loader, const SceneFile& scen
               {"base_rotation", "base_translation", "identification", "validation", "line",
                "locked", "line_length", "line_axis"});
     const auto count = [&](const char* key, int& v, int lower) {
-      if (p[key]) v = as_int(p[key], file, fmt::format("pose_sets.{}", key), lower);
+      if (p[key]) v = as_int(p[key], file, fmt::format("pose_sets.{}", key), lower, kMaxPoses);
     };
     count("base_rotation", spec.counts.base_rotation, 0);
     count("base_translation", spec.counts.base_translation, 0);

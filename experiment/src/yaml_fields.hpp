@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -48,7 +49,8 @@ inline double as_double(const YAML::Node& node, const std::filesystem::path& fil
 }
 
 inline int as_int(const YAML::Node& node, const std::filesystem::path& file,
-                  const std::string& field, int lower = 0) {
+                  const std::string& field, int lower = 0,
+                  int upper = std::numeric_limits<int>::max()) {
   int v = 0;
   try {
     v = node.as<int>();
@@ -59,6 +61,8 @@ inline int as_int(const YAML::Node& node, const std::filesystem::path& file,
   }
   PMCAL_THROW_UNLESS(v >= lower, InputError, "{}: field '{}' must be at least {}, got {}",
                      where(file, node), field, lower, v);
+  PMCAL_THROW_UNLESS(v <= upper, InputError, "{}: field '{}' must be at most {}, got {}",
+                     where(file, node), field, upper, v);
   return v;
 }
 

@@ -16,6 +16,7 @@
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 
 namespace pmcal {
 
@@ -57,7 +58,7 @@ Manifest read_manifest(const fs::path& dir) {
                      "'{}' is not a dataset directory: it has no {}", dir.string(), kManifest);
   YAML::Node doc;
   try {
-    doc = YAML::Load(read_text_file(file));
+    doc = load_yaml_file(file, "dataset file");
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
   }

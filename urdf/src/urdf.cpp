@@ -337,6 +337,7 @@ std::optional<double> parse_number(std::string_view text) {
 }
 
 UrdfHeader parse_header(std::string_view text, std::string_view source) {
+  check_nesting_depth(text, source, TextFormat::kXml);  // tinyxml recurses per element
   TiXmlDocument doc;
   doc.Parse(std::string(text).c_str());
   if (doc.Error()) {
@@ -986,12 +987,13 @@ void export_urdf(const MechanismModel& model, const ParameterSet& geometry,
 // ---- import -----------------------------------------------------------------------
 
 UrdfHeader read_urdf_header(const std::filesystem::path& file) {
-  return parse_header(read_text_file(file), file.string());
+  return parse_header(read_structured_file(file, TextFormat::kXml, "URDF file"), file.string());
 }
 
 ParameterSet import_urdf(const MechanismModel& model, const std::filesystem::path& file,
                          const UrdfImportOptions& options) {
-  return parse_urdf(model, read_text_file(file), file.string(), options);
+  return parse_urdf(model, read_structured_file(file, TextFormat::kXml, "URDF file"),
+                    file.string(), options);
 }
 
 ParameterSet parse_urdf(const MechanismModel& model, std::string_view text, std::string_view source,

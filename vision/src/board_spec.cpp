@@ -170,7 +170,15 @@ Eigen::Vector2d BoardSpec::size() const {
 
 Eigen::Vector2d BoardSpec::top_left_T() const { return {-2 * square, -2 * square}; }
 
+// Bounds on a board spec (docs/formats.md, "Limits and refusals").
+constexpr double kMinSquare = 1e-4;  // m
+constexpr double kMaxSquare = 1.0;   // m
+constexpr std::size_t kMaxSpecLength = 256;
+
 BoardSpec parse_board_spec(std::string_view text) {
+  PMCAL_THROW_UNLESS(text.size() <= kMaxSpecLength, InputError,
+                     "board spec of {} characters; a spec has at most {}", text.size(),
+                     kMaxSpecLength);
   const std::string s(text);
   std::vector<std::string_view> f;
   for (size_t start = 0;;) {
@@ -203,6 +211,9 @@ BoardSpec parse_board_spec(std::string_view text) {
       spec.type == BoardSpec::Type::kChessboard ? "inner corners" : "squares", least, least);
   PMCAL_THROW_UNLESS(parse_positive(f[2], spec.square), InputError,
                      "board spec '{}': square side '{}' is not a positive number (m)", s, f[2]);
+  PMCAL_THROW_UNLESS(spec.square >= kMinSquare && spec.square <= kMaxSquare, InputError,
+                     "board spec '{}': square side {} m is outside [{}, {}] m", s, spec.square,
+                     kMinSquare, kMaxSquare);
   if (spec.type == BoardSpec::Type::kCharuco) {
     PMCAL_THROW_UNLESS(parse_positive(f[3], spec.marker) && spec.marker < spec.square, InputError,
                        "board spec '{}': marker side '{}' is not a positive number (m) smaller "

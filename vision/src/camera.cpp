@@ -101,8 +101,12 @@ CameraModel paper_camera() {
   return c;
 }
 
+// Bounds on a camera file's values (docs/formats.md, "Limits and refusals").
+constexpr int kMaxImageSide = 65536;  // px
+constexpr double kMaxFocalPx = 1e7;
+
 CameraModel read_camera(const std::filesystem::path& file) {
-  const std::string text = read_text_file(file);
+  const std::string text = read_structured_file(file, TextFormat::kYaml, "camera file");
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -135,8 +139,9 @@ CameraModel read_camera(const std::filesystem::path& file) {
     PMCAL_THROW_UNLESS(!node.empty() && node.isInt(), InputError,
                        "'{}': field '{}' is missing or not an integer", file.string(), field);
     const int v = static_cast<int>(node);
-    PMCAL_THROW_UNLESS(v > 0, InputError, "'{}': field '{}' is {}, must be positive", file.string(),
-                       field, v);
+    PMCAL_THROW_UNLESS(v > 0 && v <= kMaxImageSide, InputError,
+                       "'{}': field '{}' is {}, must be in [1, {}] pixels", file.string(), field, v,
+                       kMaxImageSide);
     return v;
   };
   camera.width = read_int("image_width");
@@ -152,6 +157,9 @@ CameraModel read_camera(const std::filesystem::path& file) {
                      "'{}': field 'camera_matrix' must be [fx s cx; 0 fy cy; 0 0 1] with fx, fy "
                      "> 0; got fx {} fy {}",
                      file.string(), camera.K(0, 0), camera.K(1, 1));
+  PMCAL_THROW_UNLESS(camera.K(0, 0) <= kMaxFocalPx && camera.K(1, 1) <= kMaxFocalPx, InputError,
+                     "'{}': field 'camera_matrix': fx {} and fy {} px must be at most {} px",
+                     file.string(), camera.K(0, 0), camera.K(1, 1), kMaxFocalPx);
   const cv::FileNode dnode = fs["distortion_coefficients"];
   if (!dnode.empty() && !dnode.isNone()) {
     const cv::Mat d = read_mat("distortion_coefficients");

@@ -11,6 +11,7 @@
 #include "pmcal/core/csv.hpp"
 #include "pmcal/core/error.hpp"
 #include "pmcal/core/io.hpp"
+#include "pmcal/core/yaml.hpp"
 
 namespace pmcal {
 
@@ -411,12 +412,7 @@ SceneFile parse_over(const YAML::Node& doc, const fs::path& file,
 }
 
 YAML::Node load_yaml(const fs::path& file) {
-  try {
-    return YAML::Load(read_text_file(file));
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}:{}: not valid YAML: {}", file.string(), e.mark.line + 1, e.msg));
-  }
+  return load_yaml_file(file, "scene file");
 }
 
 }  // namespace

@@ -52,6 +52,9 @@ class ParameterSet {
   Eigen::VectorXd& values() { return values_; }
   double value(std::string_view name) const { return values_[index(name)]; }
   void set(std::string_view name, double value);
+  /// set() for a value read from a file: InputError naming `where` unless `name` is a
+  /// parameter and `value` is finite and within its physical bounds (ParameterInfo).
+  void set_checked(std::string_view name, double value, std::string_view where);
 
   bool fixed(std::size_t i) const { return fixed_[i]; }
   void set_fixed(std::string_view name, bool fixed) { fixed_[index(name)] = fixed; }

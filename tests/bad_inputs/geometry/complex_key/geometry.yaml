@@ -1,0 +1,4 @@
+mechanism: i4
+parameters:
+  ? [L, D]
+  : 1.0

@@ -1,0 +1,3 @@
+mechanism: i4
+parameters:
+  H: [0.4, 0.5]

@@ -1,0 +1,3 @@
+mechanism: i4
+parameters:
+  rod_radius: -0.008

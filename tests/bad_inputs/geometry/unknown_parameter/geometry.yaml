@@ -1,0 +1,3 @@
+mechanism: i4
+parameters:
+  Lx: 0.9949

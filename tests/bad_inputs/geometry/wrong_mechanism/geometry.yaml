@@ -1,0 +1,3 @@
+mechanism: gough
+parameters:
+  L: 1.0

@@ -63,7 +63,13 @@ Action add_urdf_command(CLI::App& app, const Globals& globals) {
       return 0;
     }
     const UrdfHeader header = read_urdf_header(opt->input);
-    const auto model = loader.load_mechanism(header.mechanism);
+    std::shared_ptr<const MechanismModel> model;
+    try {
+      model = loader.load_mechanism(header.mechanism);
+    } catch (const PluginError& e) {
+      throw InputError(fmt::format("URDF '{}' names mechanism '{}': {}", opt->input.string(),
+                                   header.mechanism, e.what()));
+    }
     const ParameterSet geometry =
         import_urdf(*model, opt->input, UrdfImportOptions{opt->tolerance});
     const std::string version = plugin_version(loader, header.mechanism);

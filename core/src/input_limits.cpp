@@ -96,7 +96,7 @@ void check_yaml(std::string_view text, std::string_view source) {
       } else if (c == ':' && (i + 1 == l.size() || is_blank(l[i + 1]))) {
         ++items;
       }
-      token_start = is_blank(c) || c == '[' || c == '{' || c == ',' || c == ':' || c == '-';
+      token_start = is_blank(c) || c == '[' || c == '{' || c == ',';
     }
     ++items;
     if (items > kMaxStructuredItems) too_many(source, line, TextFormat::kYaml);

@@ -1,8 +1,12 @@
 #include "pmcal/loader/loader.hpp"
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -65,7 +69,43 @@ std::string file_name(PluginKind kind, const std::string& name) {
 
 using Library = std::shared_ptr<void>;
 
+/// Why `file` is not a whole ELF shared object of this machine, or "" if it is one:
+/// dlopen() maps the segments the header names, and touching a page past the end of a
+/// truncated file raises SIGBUS instead of returning an error.
+std::string elf_defect(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return fmt::format("cannot read it: {}", std::strerror(errno));
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec) return fmt::format("cannot size it: {}", ec.message());
+  ElfW(Ehdr) header{};
+  if (!in.read(reinterpret_cast<char*>(&header), sizeof header) ||
+      std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0)
+    return "not an ELF file";
+  if (header.e_ident[EI_CLASS] != (sizeof(void*) == 8 ? ELFCLASS64 : ELFCLASS32) ||
+      header.e_phentsize != sizeof(ElfW(Phdr)))
+    return "an ELF file for another word size";
+  if (header.e_type != ET_DYN) return "not a shared library (ELF type is not ET_DYN)";
+  if (header.e_phoff + std::uintmax_t{header.e_phnum} * sizeof(ElfW(Phdr)) > size)
+    return fmt::format("truncated: its program headers end past its {} bytes", size);
+  in.seekg(static_cast<std::streamoff>(header.e_phoff));
+  for (int i = 0; i < header.e_phnum; ++i) {
+    ElfW(Phdr) segment{};
+    if (!in.read(reinterpret_cast<char*>(&segment), sizeof segment)) return "unreadable";
+    if (segment.p_type == PT_LOAD && segment.p_offset + segment.p_filesz > size)
+      return fmt::format("truncated: segment {} ends at byte {}, past its {} bytes", i,
+                         segment.p_offset + segment.p_filesz, size);
+  }
+  return "";
+}
+
 Library open_library(const fs::path& file) {
+  std::error_code ec;
+  PMCAL_THROW_UNLESS(fs::is_regular_file(file, ec), PluginError,
+                     "'{}' is not a loadable plugin library: not a regular file", file.string());
+  if (const std::string defect = elf_defect(file); !defect.empty())
+    throw PluginError(
+        fmt::format("'{}' is not a loadable plugin library: {}", file.string(), defect));
   ::dlerror();
   void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {

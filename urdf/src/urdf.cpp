@@ -1039,7 +1039,14 @@ ParameterSet parse_urdf(const MechanismModel& model, std::string_view text, std:
   check_closures(reader, model, read, xi, header.reference_pose, options.tolerance);
 
   ParameterSet geometry = model.nominal();
-  geometry.values() = xi;
+  for (std::size_t i = 0; i < geometry.size(); ++i) {
+    const std::string& name = geometry.info()[i].name;
+    try {
+      geometry.set_checked(name, xi[static_cast<Eigen::Index>(i)], "the geometry it describes");
+    } catch (const InputError& e) {
+      reader.fail(e.what());
+    }
+  }
   geometry.set_strokes(read_strokes(reader, *parsed, model, header, text), source);
   try {
     check_strokes(model, geometry.strokes(), model.ikm(xi, header.reference_pose),

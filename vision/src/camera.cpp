@@ -1,5 +1,7 @@
 #include "pmcal/vision/camera.hpp"
 
+#include <set>
+
 #include <Eigen/LU>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -101,6 +103,33 @@ CameraModel paper_camera() {
   return c;
 }
 
+namespace {
+
+/// cv::FileStorage keeps both entries of a key given twice and reads the first: refuse.
+/// The depth is bounded by read_structured_file's scan.
+void check_unique_names(const cv::FileNode& node, const std::filesystem::path& file,
+                        const std::string& path) {
+  if (!node.isMap() && !node.isSeq()) return;
+  std::set<std::string> names;
+  int index = 0;
+  for (auto it = node.begin(); it != node.end(); ++it, ++index) {
+    const cv::FileNode child = *it;
+    std::string where = path;
+    if (node.isMap()) {
+      const std::string name = child.name();
+      PMCAL_THROW_UNLESS(names.insert(name).second, InputError,
+                         "'{}': key '{}' appears twice in {}; a key may appear once",
+                         file.string(), name, path.empty() ? "the top-level map" : "'" + path + "'");
+      where = path.empty() ? name : path + "." + name;
+    } else {
+      where = fmt::format("{}[{}]", path, index);
+    }
+    check_unique_names(child, file, where);
+  }
+}
+
+}  // namespace
+
 // Bounds on a camera file's values (docs/formats.md, "Limits and refusals").
 constexpr int kMaxImageSide = 65536;  // px
 constexpr double kMaxFocalPx = 1e7;
@@ -114,6 +143,7 @@ CameraModel read_camera(const std::filesystem::path& file) {
     throw InputError(fmt::format("'{}': not an OpenCV YAML file: {}", file.string(), e.err));
   }
   PMCAL_THROW_UNLESS(fs.isOpened(), InputError, "'{}': not an OpenCV YAML file", file.string());
+  check_unique_names(fs.root(), file, "");
   CameraModel camera;
   auto read_mat = [&](const char* field) {
     const cv::FileNode node = fs[field];

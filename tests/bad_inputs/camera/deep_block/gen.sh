@@ -1,0 +1,5 @@
+#!/usr/bin/env bash
+# Writes the input into $1.
+set -eu
+printf 'mechanism: i4\ncamera: camera.yaml\n' > "$1/scene.yaml"
+/usr/bin/python3 -c "import sys; sys.stdout.write('%YAML:1.0\n---\n' + ''.join(' ' * i + 'k%d:\n' % i for i in range(5000)))" > "$1/camera.yaml"

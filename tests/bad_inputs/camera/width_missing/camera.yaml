@@ -1,0 +1,13 @@
+%YAML:1.0
+---
+image_height: 768
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 774.19, 0, 511.5, 0, 774.19, 383.5, 0, 0, 1 ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ 0, 0, 0, 0, 0 ]

@@ -1,0 +1,5 @@
+mechanism: i4
+measurement: direct
+trials: 10
+seed: 3
+trials: 20

@@ -1,0 +1,3 @@
+mechanism: i4
+measurement: direct
+pose_sets: {line_length: 0}

@@ -1,0 +1,3 @@
+mechanism: i4
+measurement: direct
+noise_scales: [1, -2]

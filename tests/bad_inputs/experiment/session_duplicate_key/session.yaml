@@ -1,0 +1,3 @@
+mechanism: i4
+seed: 1
+seed: 2

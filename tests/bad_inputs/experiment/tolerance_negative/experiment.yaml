@@ -1,0 +1,4 @@
+mechanism: i4
+measurement: direct
+truth:
+  tolerances: {L: -0.001}

@@ -1,0 +1,4 @@
+mechanism: i4
+measurement: direct
+truth:
+  geometry: nowhere.yaml

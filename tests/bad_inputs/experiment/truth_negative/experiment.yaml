@@ -1,0 +1,4 @@
+mechanism: i4
+measurement: direct
+truth:
+  parameters: {L: -0.9949}

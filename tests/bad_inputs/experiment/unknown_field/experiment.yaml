@@ -1,0 +1,3 @@
+mechanism: i4
+measurement: direct
+trails: 10

@@ -1,0 +1,2 @@
+mechanism: i4
+render: {realism: workshop, bodies: b.yaml}

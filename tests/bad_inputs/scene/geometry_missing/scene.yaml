@@ -1,0 +1,2 @@
+mechanism: i4
+geometry: nowhere.yaml

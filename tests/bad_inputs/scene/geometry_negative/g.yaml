@@ -1,0 +1,3 @@
+mechanism: i4
+parameters:
+  L: -0.5

@@ -1,0 +1,3 @@
+mechanism: i4
+joints:
+  - [0, .nan, 0, 0]

@@ -1,0 +1,4 @@
+mechanism: i4
+joints:
+  - [0, 0, 0, 0]
+  - [0, 0]

@@ -1,0 +1,2 @@
+mechanism: i4
+render: {noise_sd: -1}

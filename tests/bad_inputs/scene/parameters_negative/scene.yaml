@@ -1,0 +1,2 @@
+mechanism: i4
+parameters: {L: -1.0}

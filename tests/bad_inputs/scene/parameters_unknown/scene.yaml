@@ -1,0 +1,2 @@
+mechanism: i4
+parameters: {Lx: 1.0}

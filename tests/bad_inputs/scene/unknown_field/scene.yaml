@@ -1,0 +1,2 @@
+mechanism: i4
+camera_position: [1, 0, 2]

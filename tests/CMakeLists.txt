@@ -24,6 +24,7 @@ pmcal_add_test(test_kinematics SOURCES test_kinematics.cpp
 pmcal_add_test(test_parameters SOURCES test_parameters.cpp LIBS pmcal::kernel_i4 pmcal::kernel_gough)
 pmcal_add_test(test_plugins SOURCES test_plugins.cpp LIBS pmcal::kernel_i4)
 pmcal_add_test(test_cli SOURCES test_cli.cpp)
+pmcal_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS yaml-cpp)
 add_subdirectory(broken_plugins)
 add_subdirectory(broken_kernels)
 pmcal_add_test(test_check SOURCES test_check.cpp

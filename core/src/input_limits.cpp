@@ -84,9 +84,11 @@ void check_yaml(std::string_view text, std::string_view source) {
         continue;
       }
       if (c == '#' && (i == 0 || is_blank(l[i - 1]))) break;
+      bool opens = false;  // a bracket inside a plain scalar opens nothing
       if ((c == '"' || c == '\'') && token_start) {
         quote = c;
       } else if ((c == '[' || c == '{') && (token_start || flow > 0)) {
+        opens = true;
         if (++flow + static_cast<int>(columns.size()) > kMaxNestingDepth)
           too_deep(source, line, TextFormat::kYaml);
       } else if ((c == ']' || c == '}') && flow > 0) {
@@ -96,7 +98,7 @@ void check_yaml(std::string_view text, std::string_view source) {
       } else if (c == ':' && (i + 1 == l.size() || is_blank(l[i + 1]))) {
         ++items;
       }
-      token_start = is_blank(c) || c == '[' || c == '{' || c == ',';
+      token_start = is_blank(c) || opens || (c == ',' && flow > 0);
     }
     ++items;
     if (items > kMaxStructuredItems) too_many(source, line, TextFormat::kYaml);

@@ -1,5 +1,7 @@
 #include "pmcal/vision/camera.hpp"
 
+#include <set>
+
 #include <Eigen/LU>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -101,11 +103,42 @@ CameraModel paper_camera() {
   return c;
 }
 
+namespace {
+
+/// cv::FileStorage keeps both entries of a key given twice and reads the first: refuse.
+/// The depth is bounded by read_structured_file's scan.
+void check_unique_names(const cv::FileNode& node, const std::filesystem::path& file,
+                        const std::string& path) {
+  if (!node.isMap() && !node.isSeq()) return;
+  std::set<std::string> names;
+  int index = 0;
+  for (auto it = node.begin(); it != node.end(); ++it, ++index) {
+    const cv::FileNode child = *it;
+    std::string where = path;
+    if (node.isMap()) {
+      const std::string name = child.name();
+      PMCAL_THROW_UNLESS(names.insert(name).second, InputError,
+                         "'{}': key '{}' appears twice in {}; a key may appear once",
+                         file.string(), name, path.empty() ? "the top-level map" : "'" + path + "'");
+      where = path.empty() ? name : path + "." + name;
+    } else {
+      where = fmt::format("{}[{}]", path, index);
+    }
+    check_unique_names(child, file, where);
+  }
+}
+
+}  // namespace
+
+// Bounds on a camera file's values (docs/formats.md, "Limits and refusals").
+constexpr int kMaxImageSide = 65536;  // px
+constexpr double kMaxFocalPx = 1e7;
+
 // A function-try-block: FileStorage asserts (cv::Exception) where a node is not of the kind
 // asked for, e.g. fs[field] on a file whose top level is not a map, and throws
 // std::length_error on some mangled keys.
 CameraModel read_camera(const std::filesystem::path& file) try {
-  const std::string text = read_text_file(file);
+  const std::string text = read_structured_file(file, TextFormat::kYaml, "camera file");
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -113,6 +146,7 @@ CameraModel read_camera(const std::filesystem::path& file) try {
     throw InputError(fmt::format("'{}': not an OpenCV YAML file: {}", file.string(), e.err));
   }
   PMCAL_THROW_UNLESS(fs.isOpened(), InputError, "'{}': not an OpenCV YAML file", file.string());
+  check_unique_names(fs.root(), file, "");
   CameraModel camera;
   auto read_mat = [&](const char* field) {
     const cv::FileNode node = fs[field];
@@ -145,8 +179,9 @@ CameraModel read_camera(const std::filesystem::path& file) try {
     PMCAL_THROW_UNLESS(!node.empty() && node.isInt(), InputError,
                        "'{}': field '{}' is missing or not an integer", file.string(), field);
     const int v = static_cast<int>(node);
-    PMCAL_THROW_UNLESS(v > 0, InputError, "'{}': field '{}' is {}, must be positive", file.string(),
-                       field, v);
+    PMCAL_THROW_UNLESS(v > 0 && v <= kMaxImageSide, InputError,
+                       "'{}': field '{}' is {}, must be in [1, {}] pixels", file.string(), field, v,
+                       kMaxImageSide);
     return v;
   };
   camera.width = read_int("image_width");
@@ -162,6 +197,9 @@ CameraModel read_camera(const std::filesystem::path& file) try {
                      "'{}': field 'camera_matrix' must be [fx s cx; 0 fy cy; 0 0 1] with fx, fy "
                      "> 0; got fx {} fy {}",
                      file.string(), camera.K(0, 0), camera.K(1, 1));
+  PMCAL_THROW_UNLESS(camera.K(0, 0) <= kMaxFocalPx && camera.K(1, 1) <= kMaxFocalPx, InputError,
+                     "'{}': field 'camera_matrix': fx {} and fy {} px must be at most {} px",
+                     file.string(), camera.K(0, 0), camera.K(1, 1), kMaxFocalPx);
   const cv::FileNode dnode = fs["distortion_coefficients"];
   if (!dnode.empty() && !dnode.isNone()) {
     const cv::Mat d = read_mat("distortion_coefficients");

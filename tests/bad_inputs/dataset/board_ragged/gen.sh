@@ -1,12 +1,3 @@
 # Copies the valid dataset of common/ and corrupts it: a board_poses.csv row cut short
-set -e
-cp -r "$(dirname "$0")/../../common/dataset_i4" "$1/ds"
-/usr/bin/python3 - "$1/ds" <<'PY'
-import sys, pathlib
-d = pathlib.Path(sys.argv[1])
-def lines(name): return (d / name).read_text().split("\n")
-def put(name, ls): (d / name).write_text("\n".join(ls))
-def cell(name, row, col, value):
-    ls = lines(name); cells = ls[row].split(","); cells[col] = value; ls[row] = ",".join(cells); put(name, ls)
-ls = lines("board_poses.csv"); ls[6] = ",".join(ls[6].split(",")[:8]); put("board_poses.csv", ls)
-PY
+exec bash "$(dirname "$0")/../../common/corrupt_dataset.sh" "$1" \
+  'ls = lines("board_poses.csv"); ls[6] = ",".join(ls[6].split(",")[:8]); put("board_poses.csv", ls)'

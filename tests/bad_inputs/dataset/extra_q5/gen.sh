@@ -1,12 +1,3 @@
 # Copies the valid dataset of common/ and corrupts it: a q5 column for a 4-actuator mechanism
-set -e
-cp -r "$(dirname "$0")/../../common/dataset_i4" "$1/ds"
-/usr/bin/python3 - "$1/ds" <<'PY'
-import sys, pathlib
-d = pathlib.Path(sys.argv[1])
-def lines(name): return (d / name).read_text().split("\n")
-def put(name, ls): (d / name).write_text("\n".join(ls))
-def cell(name, row, col, value):
-    ls = lines(name); cells = ls[row].split(","); cells[col] = value; ls[row] = ",".join(cells); put(name, ls)
-ls = lines("joints.csv"); put("joints.csv", [l + (",q5" if i == 0 else ",0") if l else l for i, l in enumerate(ls)])
-PY
+exec bash "$(dirname "$0")/../../common/corrupt_dataset.sh" "$1" \
+  'ls = lines("joints.csv"); put("joints.csv", [l + (",q5" if i == 0 else ",0") if l else l for i, l in enumerate(ls)])'

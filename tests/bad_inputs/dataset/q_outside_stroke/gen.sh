@@ -1,12 +1,3 @@
 # Copies the valid dataset of common/ and corrupts it: a joint value outside the stroke the geometry declares
-set -e
-cp -r "$(dirname "$0")/../../common/dataset_i4" "$1/ds"
-/usr/bin/python3 - "$1/ds" <<'PY'
-import sys, pathlib
-d = pathlib.Path(sys.argv[1])
-def lines(name): return (d / name).read_text().split("\n")
-def put(name, ls): (d / name).write_text("\n".join(ls))
-def cell(name, row, col, value):
-    ls = lines(name); cells = ls[row].split(","); cells[col] = value; ls[row] = ",".join(cells); put(name, ls)
-g = (d / "geometry.yaml").read_text().replace("q3: [~, ~]", "q3: [-0.3, 0.3]"); (d / "geometry.yaml").write_text(g); cell("joints.csv", 11, 4, "0.31")
-PY
+exec bash "$(dirname "$0")/../../common/corrupt_dataset.sh" "$1" \
+  'g = (d / "geometry.yaml").read_text().replace("q3: [~, ~]", "q3: [-0.3, 0.3]"); (d / "geometry.yaml").write_text(g); cell("joints.csv", 11, 4, "0.31")'

@@ -1,12 +1,3 @@
 # Copies the valid dataset of common/ and corrupts it: a zero rod direction
-set -e
-cp -r "$(dirname "$0")/../../common/dataset_i4" "$1/ds"
-/usr/bin/python3 - "$1/ds" <<'PY'
-import sys, pathlib
-d = pathlib.Path(sys.argv[1])
-def lines(name): return (d / name).read_text().split("\n")
-def put(name, ls): (d / name).write_text("\n".join(ls))
-def cell(name, row, col, value):
-    ls = lines(name); cells = ls[row].split(","); cells[col] = value; ls[row] = ",".join(cells); put(name, ls)
-cell("leg_lines.csv", 5, 2, "0"); cell("leg_lines.csv", 5, 3, "0"); cell("leg_lines.csv", 5, 4, "0")
-PY
+exec bash "$(dirname "$0")/../../common/corrupt_dataset.sh" "$1" \
+  'cell("leg_lines.csv", 5, 2, "0"); cell("leg_lines.csv", 5, 3, "0"); cell("leg_lines.csv", 5, 4, "0")'

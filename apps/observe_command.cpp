@@ -13,11 +13,15 @@
 #include "pmcal/vision/camera.hpp"
 #include "pmcal/identification/dataset.hpp"
 #include "pmcal/core/error.hpp"
+#include "pmcal/core/io.hpp"
 #include "pmcal/vision/observe.hpp"
 
 namespace pmcal::cli {
 
 namespace {
+
+/// The file every overlay folder holds: a reused one is replaced, another folder refused.
+constexpr const char* kOverlayMarker = "overlay.txt";
 
 struct ObserveCommandOptions {
   std::filesystem::path dataset, overlay;
@@ -79,15 +83,34 @@ Action add_observe_command(CLI::App& app, const Globals& globals) {
     const ParameterSet nominal = load_geometry(*model, data.geometry_file);
     check_joint_strokes(data, nominal, data.geometry_file.string());
     check_dataset_rows(data, *model, nominal);
+    // Checked and locked before the long work (docs/formats.md "Outputs"): the dataset's
+    // files are staged and renamed into place, dataset.yaml last; the overlay folder is
+    // staged and swapped in whole.
+    OutputTransaction tx(opt->dataset / "dataset.yaml",
+                         {.kind = OutputKind::kFiles, .what = "dataset"});
+    std::optional<OutputTransaction> overlay_tx;
+    if (!opt->overlay.empty())
+      overlay_tx.emplace(opt->overlay, OutputOptions{.kind = OutputKind::kFolder,
+                                                     .what = "overlay folder",
+                                                     .marker = kOverlayMarker});
     ObserveOptions options;
     options.observers = split_names(opt->observers);
-    if (!opt->overlay.empty()) options.overlay_dir = opt->overlay;
+    if (overlay_tx) options.overlay_dir = overlay_tx->staging();
     options.threads = opt->threads;
-    options.diagnostics_file = opt->dataset / "observe_diagnostics.csv";
+    options.diagnostics_file = tx.staging() / "observe_diagnostics.csv";
 
     const ObserveSummary summary = observe_images(loader, *model, nominal.values(), camera, board,
                                                   *data.image_dir, data.samples, options);
-    write_dataset(data, opt->dataset, nominal);
+    for (const auto& [name, content] : dataset_files(data, opt->dataset, nominal))
+      tx.write(name, content);
+    if (overlay_tx) {
+      overlay_tx->write(kOverlayMarker,
+                        fmt::format("Annotated copies of the images of dataset '{}', by pmcal "
+                                    "observe (docs/observers.md)\n",
+                                    opt->dataset.string()));
+      overlay_tx->commit();
+    }
+    tx.commit();
 
     if (opt->json) {
       nlohmann::json out;

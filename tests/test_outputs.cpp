@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -277,6 +278,62 @@ TEST_CASE("a full disk leaves the previous dataset and result files as they were
               .exit_code == 0);
   CHECK(read_text_file(result) != old_result);
   CHECK_THAT(read_text_file(result), Catch::Contains(fnv1a64(read_text_file(geometry))));
+}
+
+TEST_CASE("observe puts the dataset's files and its overlay in place whole, or leaves them",
+          "[outputs][cli]") {
+  const fs::path parent = fresh("observe"), dataset = parent / "dataset",
+                 overlay = parent / "overlay";
+  const fs::path scene = testing::write_file(
+      parent, "scene.yaml",
+      "mechanism: i4\npose_sets: {base_rotation: 4, base_translation: 4, identification: 6, "
+      "validation: 2, line: 0, locked: 0}\nseed: 3\n");
+  REQUIRE(run(fmt::format("simulate '{}' -o '{}'", scene.string(), dataset.string())).exit_code ==
+          0);
+  const std::string observe =
+      fmt::format("observe '{}' --overlay '{}'", dataset.string(), overlay.string());
+  const testing::Run first = run(observe);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  const auto before = contents(dataset), overlay_before = contents(overlay);
+  const std::vector<std::string> beside = listing(parent), inside = listing(dataset);
+  CHECK(overlay_before.count("overlay.txt") == 1);
+  CHECK(overlay_before.size() == 17);  // the marker and the 16 images' overlays
+  CHECK(std::count(inside.begin(), inside.end(), "observe_diagnostics.csv") == 1);
+  CHECK(read_text_file(dataset / "board_poses.csv").find("0015.png") != std::string::npos);
+  // A second run with the board observer alone would write other files (no rod lines,
+  // other diagnostics and overlays). Its writes: the diagnostics, 16 overlays, 5 dataset
+  // files (camera.yaml is the same file), the overlay's marker; a full disk at any of
+  // them leaves both outputs as they were.
+  for (int k : {1, 9, 19, 22, 23}) {
+    INFO("PMCAL_FAIL_WRITE=" << k);
+    const std::string command = fmt::format("env PMCAL_FAIL_WRITE={} '{}' {} --observers board "
+                                            "> /dev/null 2> '{}'",
+                                            k, PMCAL_TEST_PMCAL_EXE, observe,
+                                            (scratch() / "observe.err").string());
+    const int status = std::system(command.c_str());
+    CHECK(WEXITSTATUS(status) == 1);
+    CHECK_THAT(read_text_file(scratch() / "observe.err"), Catch::Contains("No space left"));
+    CHECK(contents(dataset) == before);
+    CHECK(contents(overlay) == overlay_before);
+    CHECK(listing(parent) == beside);
+    CHECK(listing(dataset) == inside);
+  }
+  // A folder of other files is not taken for an overlay.
+  const fs::path other = parent / "other";
+  fs::create_directories(other);
+  testing::write_file(other, "notes.txt", "mine\n");
+  const testing::Run refused =
+      run(fmt::format("observe '{}' --overlay '{}'", dataset.string(), other.string()));
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err, Catch::Contains("overlay.txt"));
+  CHECK(listing(other) == std::vector<std::string>{"notes.txt"});
+  CHECK(contents(dataset) == before);
+  // And without a failure the board-only run replaces both.
+  REQUIRE(run(observe + " --observers board").exit_code == 0);
+  CHECK(contents(dataset) != before);
+  CHECK(contents(overlay) != overlay_before);
+  CHECK(listing(dataset) == inside);
 }
 
 TEST_CASE("a reused report folder holds only the new campaign's files", "[outputs][cli]") {

@@ -405,7 +405,9 @@ void check_dataset_rows(const Dataset& data, const MechanismModel& model,
   }
 }
 
-void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet& nominal) {
+std::vector<std::pair<std::string, std::string>> dataset_files(const Dataset& data,
+                                                               const fs::path& dir,
+                                                               const ParameterSet& nominal) {
   PMCAL_THROW_UNLESS(nominal.mechanism() == data.mechanism, InputError,
                      "cannot write dataset '{}': its mechanism is '{}' but the geometry is for '{}'",
                      dir.string(), data.mechanism, nominal.mechanism());
@@ -473,17 +475,14 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
       legs += csv_line(row);
     }
   }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  PMCAL_THROW_UNLESS(!ec, InputError, "cannot create dataset directory '{}': {}", dir.string(),
-                     ec.message());
+  std::vector<std::pair<std::string, std::string>> files;
   std::string manifest =
       fmt::format("# pmcal dataset (docs/dataset.md)\nmechanism: {}\ngeometry: geometry.yaml\n",
                   data.mechanism);
   if (data.camera_file) {
     const fs::path target = dir / "camera.yaml";
     if (!fs::exists(target) || !fs::equivalent(*data.camera_file, target))
-      write_file_atomically(target, read_text_file(*data.camera_file));
+      files.emplace_back("camera.yaml", read_text_file(*data.camera_file));
     manifest += "camera: camera.yaml\n";
   }
   if (data.image_dir) {
@@ -491,11 +490,21 @@ void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet&
     manifest += fmt::format("images: {}\n", relative.empty() ? data.image_dir->string() : relative.string());
   }
   if (data.board) manifest += fmt::format("board: {}\n", *data.board);
-  nominal.save_yaml(dir / "geometry.yaml");
-  write_file_atomically(dir / "joints.csv", joints);
-  write_file_atomically(dir / "board_poses.csv", boards);
-  write_file_atomically(dir / "leg_lines.csv", legs);
-  write_file_atomically(dir / kManifest, manifest);
+  files.emplace_back("geometry.yaml", nominal.to_yaml());
+  files.emplace_back("joints.csv", std::move(joints));
+  files.emplace_back("board_poses.csv", std::move(boards));
+  files.emplace_back("leg_lines.csv", std::move(legs));
+  files.emplace_back(kManifest, std::move(manifest));
+  return files;
+}
+
+void write_dataset(const Dataset& data, const fs::path& dir, const ParameterSet& nominal) {
+  const auto files = dataset_files(data, dir, nominal);  // checked before anything is written
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  PMCAL_THROW_UNLESS(!ec, InputError, "cannot create dataset directory '{}': {}", dir.string(),
+                     ec.message());
+  for (const auto& [name, content] : files) write_file_atomically(dir / name, content);
 }
 
 }  // namespace pmcal

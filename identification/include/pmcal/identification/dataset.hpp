@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pmcal/core/mechanism.hpp"
@@ -68,5 +69,11 @@ std::string joint_row(const Dataset& data, std::size_t k);
 /// the same samples, the board rotation to rounding (it is stored as a rotation vector).
 void write_dataset(const Dataset& data, const std::filesystem::path& dir,
                    const ParameterSet& nominal);
+
+/// The files write_dataset writes into `dir`, as (name, content), dataset.yaml last,
+/// without writing them (for a command that stages its output, OutputTransaction).
+std::vector<std::pair<std::string, std::string>> dataset_files(const Dataset& data,
+                                                               const std::filesystem::path& dir,
+                                                               const ParameterSet& nominal);
 
 }  // namespace pmcal

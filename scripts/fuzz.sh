@@ -29,7 +29,7 @@ for t in "${targets[@]}"; do
   artifacts="$build/fuzz-artifacts/$t"
   mkdir -p "$artifacts"
   # -timeout: one input taking 10 s is a hang; -rss_limit_mb: the memory of a refusal.
-  if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -seed=1 -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "$scratch" "fuzz/corpus/$t" \
       > "$build/fuzz-$t.log" 2>&1; then
     echo "fuzz: fuzz_$t FAILED (log $build/fuzz-$t.log, input in $artifacts/):"

@@ -1,6 +1,7 @@
 #include "pmcal/vision/camera.hpp"
 
 #include <set>
+#include <sstream>
 
 #include <Eigen/LU>
 #include <cmath>
@@ -139,6 +140,24 @@ constexpr double kMaxFocalPx = 1e7;
 // std::length_error on some mangled keys.
 CameraModel read_camera(const std::filesystem::path& file) try {
   const std::string text = read_structured_file(file, TextFormat::kYaml, "camera file");
+  // OpenCV's YAML reader loops forever on some text after a document start ("--- %:1"
+  // followed by a list) and crashes on control bytes (both found by fuzz_camera); it
+  // writes text only, and "---" alone on its line.
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    PMCAL_THROW_UNLESS(c >= 0x20 || c == '\t' || c == '\n' || c == '\r', InputError,
+                       "'{}': byte {} is a control character (0x{:02x}); a camera file is text",
+                       file.string(), i, c);
+  }
+  {
+    std::istringstream lines(text);
+    std::string line;
+    for (int number = 1; std::getline(lines, line); ++number)
+      PMCAL_THROW_UNLESS(line.rfind("---", 0) != 0 ||
+                             line.find_first_not_of(" \t\r", 3) == std::string::npos,
+                         InputError, "'{}':{}: the document start '---' must stand alone on its line",
+                         file.string(), number);
+  }
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

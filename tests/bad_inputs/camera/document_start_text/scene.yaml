@@ -1,0 +1,2 @@
+mechanism: i4
+camera: camera.yaml
